@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.22)
+project(cfverify VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CFVERIFY_BUILD_TESTS "Build the unit tests" ON)
+option(CFVERIFY_BUILD_BENCHMARKS "Build the benchmarks under bench/" ON)
+option(CFVERIFY_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(CFVERIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Never -march=native: KDL's solvers crash on an Eigen alignment mismatch with the
+# distribution's build (see docs/dependencies.md).
+add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 warns -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug 105329, a
+# false positive fixed in GCC 13); it would fail -Werror builds on Debian 12.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+if(CFVERIFY_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(CFVERIFY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(fcl REQUIRED)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+# Data shipped with the repository (meshes, robots), used by tests, benchmarks and the demo.
+set(CFVERIFY_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+if(CFVERIFY_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+include(cmake/cfverify_helpers.cmake)
+
+add_subdirectory(src/cfverify/common)
+add_subdirectory(src/cfverify/geometry)
+add_subdirectory(src/cfverify/contact)
+add_subdirectory(src/cfverify/io)
+add_subdirectory(apps/cfverify)
+if(CFVERIFY_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

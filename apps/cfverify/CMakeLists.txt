@@ -1,0 +1,12 @@
+add_executable(cfverify main.cc part_spec.cc cmd_mesh.cc cmd_contacts.cc cmd_demo.cc)
+target_link_libraries(cfverify PRIVATE cfverify::contact cfverify::io cfverify::geometry cfverify::common
+                                       CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(cfverify PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+set_target_properties(cfverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(CFVERIFY_BUILD_TESTS)
+  # The command line is tested end to end: exit codes, JSON documents, messages.
+  add_test(NAME cli_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cfverify>
+                   ${CFVERIFY_DATA_DIR})
+endif()

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# End-to-end tests of the cfverify command line: documents, exit codes and error messages.
+#   cli_test.sh CFVERIFY_BINARY DATA_DIR
+# Prints one line per check and closes with "N passed, N failed".
+set -u
+bin=$1
+data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+
+# expect NAME EXIT_CODE_TEST PATTERN -- COMMAND...: runs COMMAND, checks its exit code
+# ("0" or "nonzero") and that stdout+stderr matches the extended regex PATTERN.
+expect() {
+  local name=$1 want=$2 pattern=$3
+  shift 4
+  local out code
+  out=$("$@" 2>&1)
+  code=$?
+  local ok=1
+  if [ "$want" = 0 ] && [ "$code" -ne 0 ]; then ok=0; fi
+  if [ "$want" = nonzero ] && [ "$code" -eq 0 ]; then ok=0; fi
+  if ! grep -Eq -- "$pattern" <<<"$out"; then ok=0; fi
+  if [ $ok = 1 ]; then
+    passed=$((passed + 1))
+    echo "PASS $name"
+  else
+    failed=$((failed + 1))
+    echo "FAIL $name (exit $code; wanted $want and /$pattern/)"
+    echo "$out" | head -20 | sed 's/^/    /'
+  fi
+}
+
+peg=$data/parts/agh_peg_hole/4gon_peg.stl
+block=$data/parts/agh_peg_hole/4gon_box_t5mm.stl
+
+# mesh
+expect mesh_cube_counts 0 '"vertices": 8' -- "$bin" mesh --in "$data/meshes/cube.stl" --json
+expect mesh_block_genus 0 '"genus": 1' -- "$bin" mesh --in "$block" --scale 0.001 --json
+expect mesh_text 0 'faces' -- "$bin" mesh --in "$data/meshes/cube.obj"
+expect mesh_missing nonzero 'no such file' -- "$bin" mesh --in "$tmp/nothing.stl"
+expect mesh_unknown_format nonzero "unknown mesh format '.xyz'" -- \
+  "$bin" mesh --in "$data/meshes/bad/cube.xyz"
+expect mesh_empty nonzero 'empty|no triangles' -- "$bin" mesh --in "$data/meshes/bad/empty.stl"
+expect mesh_open nonzero 'open edge between vertices [0-9]+ and [0-9]+ at \(' -- \
+  "$bin" mesh --in "$data/meshes/bad/cube_open.stl"
+expect mesh_non_manifold nonzero 'non-manifold' -- \
+  "$bin" mesh --in "$data/meshes/bad/two_cubes_sharing_edge.stl"
+expect mesh_nan nonzero 'non-finite' -- "$bin" mesh --in "$data/meshes/bad/cube_nan.obj"
+expect mesh_zero_scale nonzero 'scale must be a finite number > 0, got 0' -- \
+  "$bin" mesh --in "$data/meshes/cube.stl" --scale 0
+expect mesh_negative_scale nonzero 'scale must be a finite number > 0, got -2' -- \
+  "$bin" mesh --in "$data/meshes/cube.stl" --scale -2
+expect mesh_json_error nonzero '"error": *\{"code": *"file_not_found"' -- \
+  "$bin" mesh --in "$tmp/nothing.stl" --json
+
+# contacts (contract of docs/contacts.md)
+expect contacts_wall_face_face 0 '"type": "face-face"' -- \
+  "$bin" contacts --a "$peg" --scale-a 0.001 --b "$block" --scale-b 0.001 \
+  --pose-a "0.0003536 0 0 1 0 0 0" --json
+expect contacts_json_fields 0 '"penetrating": false' -- \
+  "$bin" contacts --a "$peg" --scale-a 0.001 --b "$block" --scale-b 0.001 \
+  --pose-a "0.0003536 0 0 1 0 0 0" --json
+expect contacts_apart_distance 0 '"distance": 0.00(49|50)' -- \
+  "$bin" contacts --a "$peg" --scale-a 0.001 --b "$block" --scale-b 0.001 \
+  --pose-a "0 0 0.080 1 0 0 0" --json
+expect contacts_penetrating 0 '"penetrating": true' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.09 1 0 0 0" --json
+expect contacts_pose_b 0 'face-face' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 1.1 1 0 0 0" \
+  --pose-b "0 0 1 1 0 0 0"
+expect contacts_non_unit_quaternion nonzero 'pose-a: quaternion_wxyz .* has norm 2' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 2 0 0 0"
+expect contacts_nan_pose nonzero 'non-finite' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "nan 0 0.1 1 0 0 0"
+expect contacts_short_pose nonzero 'expected 7 numbers' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1"
+expect contacts_bad_box nonzero 'expected box:SX,SY,SZ' -- \
+  "$bin" contacts --a box:0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 1 0 0 0"
+expect contacts_negative_tolerance nonzero 'tolerance must be' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 1 0 0 0" \
+  --tolerance -1
+expect contacts_missing_option nonzero 'pose-a' -- "$bin" contacts --a box:1,1,1 --b box:1,1,1
+
+# demo: writes its output atomically and says what it did
+expect demo_runs 0 'contact analysis' -- "$bin" demo -o "$tmp/demo"
+expect demo_output 0 'cfverify.contact-demo/1' -- cat "$tmp/demo/contacts.json"
+expect demo_no_temporaries 0 '^contacts.json$' -- ls -A "$tmp/demo"
+expect demo_unwritable nonzero 'cannot create' -- "$bin" demo -o /proc/cfverify-demo
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,213 @@
+// Contact-query speed (docs/benchmarks.md): the project's contact detection against FCL's
+// mesh distance query on the same pairs and poses, and its growth with the parts' size.
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <fcl/fcl.h>
+
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/geometry/triangle_mesh.h"
+
+namespace {
+
+using cfverify::Pose;
+using cfverify::contact::ContactGeometry;
+using cfverify::geometry::Polyhedron;
+using cfverify::geometry::TriangleMesh;
+using Eigen::AngleAxisd;
+using Eigen::Vector3d;
+
+const std::string kData = CFVERIFY_DATA_DIR;
+
+Pose At(const Vector3d& p, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+  Pose X = Pose::Identity();
+  X.linear() = R;
+  X.translation() = p;
+  return X;
+}
+
+// A pair of parts and poses X_BA near their contact states (touching, and just apart).
+struct Scene {
+  TriangleMesh mesh_a, mesh_b;
+  std::unique_ptr<ContactGeometry> a, b;
+  std::vector<Pose> poses;
+};
+
+Scene MakeScene(TriangleMesh ma, TriangleMesh mb, std::vector<Pose> poses) {
+  Scene s;
+  s.mesh_a = std::move(ma);
+  s.mesh_b = std::move(mb);
+  s.a = std::make_unique<ContactGeometry>(Polyhedron::FromMesh(s.mesh_a));
+  s.b = std::make_unique<ContactGeometry>(Polyhedron::FromMesh(s.mesh_b));
+  s.poses = std::move(poses);
+  return s;
+}
+
+// A 2 cm cube against the AGH block with a square through-hole (10 faces): on the top face,
+// half over the hole, on an edge, against the hole's wall, hovering.
+Scene& CubeVsHoleBlock() {
+  static Scene s = [] {
+    const double h = 0.01, top = 0.025;
+    const Eigen::Matrix3d tilt = AngleAxisd(M_PI / 4, Vector3d::UnitX()).toRotationMatrix();
+    return MakeScene(cfverify::geometry::MakeBoxMesh(Vector3d::Constant(2 * h)),
+                     cfverify::geometry::LoadTriangleMesh(
+                         kData + "/parts/agh_peg_hole/4gon_box_t5mm.stl", 0.001),
+                     {At({0.02, 0.0, top + h}), At({0.0145, 0.0, top + h}),
+                      At({0.02, 0.0, top + h * std::sqrt(2.0)}, tilt), At({0.0145 - h, 0.0, 0.0}),
+                      At({0.02, 0.0, top + h + 1e-3})});
+  }();
+  return s;
+}
+
+// The AGH square peg in its block: against one wall, in a corner, on the rim, entering,
+// hovering above the hole.
+Scene& PegInHole() {
+  static Scene s = [] {
+    const double c = 0.0003536;
+    return MakeScene(
+        cfverify::geometry::LoadTriangleMesh(kData + "/parts/agh_peg_hole/4gon_peg.stl", 0.001),
+        cfverify::geometry::LoadTriangleMesh(kData + "/parts/agh_peg_hole/4gon_box_t5mm.stl",
+                                             0.001),
+        {At({c, 0, 0}), At({c, c, 0}), At({0.010, 0, 0.075}), At({c, 0, 0.06}),
+         At({0, 0, 0.0755})});
+  }();
+  return s;
+}
+
+void RunContacts(benchmark::State& state, Scene& s) {
+  cfverify::contact::ContactWorkspace ws;
+  cfverify::contact::ContactResult result;
+  cfverify::contact::ContactOptions options;
+  size_t i = 0;
+  for (auto _ : state) {
+    cfverify::contact::DetectContacts(*s.a, *s.b, s.poses[i], Pose::Identity(), options, ws,
+                                      result);
+    benchmark::DoNotOptimize(result.cf.pcs.data());
+    i = (i + 1) % s.poses.size();
+  }
+  state.counters["faces_a"] = s.a->poly().faces().size();
+  state.counters["faces_b"] = s.b->poly().faces().size();
+}
+
+std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> FclModel(const TriangleMesh& mesh) {
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> triangles;
+  for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  model->beginModel();
+  model->addSubModel(mesh.vertices_P, triangles);
+  model->endModel();
+  return model;
+}
+
+void RunFclDistance(benchmark::State& state, Scene& s) {
+  fcl::CollisionObjectd a(FclModel(s.mesh_a)), b(FclModel(s.mesh_b));
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  size_t i = 0;
+  for (auto _ : state) {
+    a.setTransform(s.poses[i]);
+    a.computeAABB();
+    result.clear();
+    fcl::distance(&a, &b, request, result);
+    benchmark::DoNotOptimize(result.min_distance);
+    i = (i + 1) % s.poses.size();
+  }
+}
+
+void BM_Contacts_CubeVsHoleBlock(benchmark::State& state) { RunContacts(state, CubeVsHoleBlock()); }
+void BM_FclDistance_CubeVsHoleBlock(benchmark::State& state) {
+  RunFclDistance(state, CubeVsHoleBlock());
+}
+void BM_Contacts_AghPegInHole(benchmark::State& state) { RunContacts(state, PegInHole()); }
+void BM_FclDistance_AghPegInHole(benchmark::State& state) { RunFclDistance(state, PegInHole()); }
+BENCHMARK(BM_Contacts_CubeVsHoleBlock);
+// One pose at a time, to see which contact states cost most.
+void BM_Contacts_PegInHolePose(benchmark::State& state) {
+  Scene& s = PegInHole();
+  cfverify::contact::ContactWorkspace ws;
+  cfverify::contact::ContactResult result;
+  const Pose X = s.poses[state.range(0)];
+  for (auto _ : state) {
+    cfverify::contact::DetectContacts(*s.a, *s.b, X, Pose::Identity(), {}, ws, result);
+    benchmark::DoNotOptimize(result.cf.pcs.data());
+  }
+  state.counters["candidates"] = ws.candidates.size();
+  state.counters["touching"] = ws.touching.size();
+}
+BENCHMARK(BM_Contacts_PegInHolePose)->DenseRange(0, 4);
+BENCHMARK(BM_FclDistance_CubeVsHoleBlock);
+BENCHMARK(BM_Contacts_AghPegInHole);
+BENCHMARK(BM_FclDistance_AghPegInHole);
+
+// An icosphere of radius r with `levels` subdivisions: 20 * 4^levels triangles, each its own
+// face in the B-rep.
+TriangleMesh Icosphere(double r, int levels) {
+  TriangleMesh m;
+  m.source = "icosphere";
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  for (const Vector3d& v :
+       {Vector3d(-1, t, 0), Vector3d(1, t, 0), Vector3d(-1, -t, 0), Vector3d(1, -t, 0),
+        Vector3d(0, -1, t), Vector3d(0, 1, t), Vector3d(0, -1, -t), Vector3d(0, 1, -t),
+        Vector3d(t, 0, -1), Vector3d(t, 0, 1), Vector3d(-t, 0, -1), Vector3d(-t, 0, 1)}) {
+    m.vertices_P.push_back(v.normalized() * r);
+  }
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> midpoints;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = midpoints.find(key);
+      if (it != midpoints.end()) return it->second;
+      m.vertices_P.push_back((m.vertices_P[a] + m.vertices_P[b]).normalized() * r);
+      return midpoints[key] = static_cast<int>(m.vertices_P.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& tri : m.triangles) {
+      const int ab = mid(tri[0], tri[1]), bc = mid(tri[1], tri[2]), ca = mid(tri[2], tri[0]);
+      next.push_back({tri[0], ab, ca});
+      next.push_back({tri[1], bc, ab});
+      next.push_back({tri[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  return m;
+}
+
+// Two spheres of 20 * 4^levels triangles each, one resting on the other (a vertex of A near a
+// face of B) and just apart. Without a broad phase the cost would grow with the product of the
+// element counts (x16 per level); with it, about linearly.
+void BM_Contacts_Icospheres(benchmark::State& state) {
+  const int levels = static_cast<int>(state.range(0));
+  static std::map<int, Scene> scenes;
+  if (!scenes.count(levels)) {
+    const TriangleMesh sphere = Icosphere(0.05, levels);
+    scenes[levels] = MakeScene(
+        sphere, sphere,
+        {At({0, 0, 0.1}), At({0.0, 0.0, 0.1005}),
+         At({0.001, 0.002, 0.0999}, AngleAxisd(0.3, Vector3d(1, 2, 3).normalized()).matrix())});
+  }
+  RunContacts(state, scenes[levels]);
+  state.counters["triangles"] = 20 << (2 * levels);
+}
+BENCHMARK(BM_Contacts_Icospheres)->DenseRange(2, 5);
+
+void BM_FclDistance_Icospheres(benchmark::State& state) {
+  const int levels = static_cast<int>(state.range(0));
+  const TriangleMesh sphere = Icosphere(0.05, levels);
+  Scene s = MakeScene(sphere, sphere, {At({0, 0, 0.1}), At({0.0, 0.0, 0.1005})});
+  RunFclDistance(state, s);
+  state.counters["triangles"] = 20 << (2 * levels);
+}
+BENCHMARK(BM_FclDistance_Icospheres)->DenseRange(2, 5);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,24 @@
+# cfverify_add_library(NAME SOURCES ... DEPS ...): one library per layer, with an ALIAS
+# cfverify::NAME. Headers are included as "cfverify/<layer>/<file>.h" from src/.
+function(cfverify_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(cfverify_${name} STATIC ${ARG_SOURCES})
+  add_library(cfverify::${name} ALIAS cfverify_${name})
+  target_include_directories(cfverify_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(cfverify_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(cfverify_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# cfverify_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
+# Tests find the repository's data through the CFVERIFY_DATA_DIR definition.
+function(cfverify_add_test name)
+  if(NOT CFVERIFY_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
+                       "CFVERIFY_DATA_DIR=${CFVERIFY_DATA_DIR}")
+endfunction()

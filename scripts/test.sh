@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Quick start, command 2: installs the dependencies, builds everything, checks the formatting
+# and runs the whole test suite with CTest.
+#   scripts/test.sh [--sanitize]    (--sanitize: an ASan + UBSan build in build-asan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ "$(id -u)" -eq 0 ]; then
+  scripts/install-deps.sh
+else
+  echo "test.sh: not root: skipping scripts/install-deps.sh (run it as root once)" >&2
+fi
+scripts/check-format.sh
+build_dir=$(scripts/build.sh "$@" | tail -n 1)
+if [ "${1:-}" = --sanitize ]; then
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+fi
+ctest --test-dir "$build_dir" --output-on-failure -j "${JOBS:-$(nproc)}"

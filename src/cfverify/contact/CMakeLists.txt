@@ -1,0 +1,7 @@
+cfverify_add_library(contact
+  SOURCES contact_types.cc contact_geometry.cc contact_detector.cc contact_json.cc
+  PUBLIC_DEPS cfverify::geometry cfverify::common Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+cfverify_add_test(cfverify_contact_test
+  SOURCES contact_types_test.cc contact_detector_test.cc
+  DEPS cfverify::contact)

@@ -1,0 +1,134 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "cfverify/common/pose.h"
+#include "cfverify/contact/contact_types.h"
+#include "cfverify/geometry/aabb_tree.h"
+#include "cfverify/geometry/polyhedron.h"
+
+namespace cfverify::contact {
+
+// Immutable per-part data for contact queries: the B-rep plus bounding boxes and trees over its
+// elements and triangles, and each face's boundary as 2-D segments. Built once per part, shared
+// by any number of threads.
+class ContactGeometry {
+ public:
+  explicit ContactGeometry(geometry::Polyhedron poly);
+
+  const geometry::Polyhedron& poly() const { return poly_; }
+
+  // One boundary segment of a face, in the face's 2-D (u, v) coordinates.
+  struct FaceSegment {
+    Eigen::Vector2d a, b;
+    int edge = -1;
+    bool convex = true;  // the B-rep edge it lies on is convex
+  };
+  const std::vector<FaceSegment>& face_segments(int face) const { return face_segments_[face]; }
+
+  // Element e of kind k has index ElementSlot(k, e) in element_boxes() and element_tree().
+  int ElementSlot(ElementKind kind, int index) const {
+    return kind == ElementKind::kVertex ? index
+           : kind == ElementKind::kEdge ? num_vertices_ + index
+                                        : num_vertices_ + num_edges_ + index;
+  }
+  ElementRef SlotElement(int slot) const {
+    if (slot < num_vertices_) return {ElementKind::kVertex, slot};
+    if (slot < num_vertices_ + num_edges_) return {ElementKind::kEdge, slot - num_vertices_};
+    return {ElementKind::kFace, slot - num_vertices_ - num_edges_};
+  }
+  const std::vector<Eigen::AlignedBox3d>& element_boxes_P() const { return element_boxes_P_; }
+  const geometry::AabbTree& element_tree() const { return element_tree_; }
+  const geometry::AabbTree& triangle_tree() const { return triangle_tree_; }
+  // The face a triangle of poly().mesh() was merged into.
+  int TriangleFace(int triangle) const { return triangle_face_[triangle]; }
+
+  // True when element `inner` lies in the closure of element `outer` (is `outer` itself or one
+  // of its boundary elements).
+  bool InClosure(ElementRef inner, ElementRef outer) const;
+  // The elements whose closure holds `e` (e itself, its edges and faces), for dominance tests.
+  const std::vector<ElementRef>& Parents(ElementRef e) const;
+
+ private:
+  geometry::Polyhedron poly_;
+  int num_vertices_ = 0;
+  int num_edges_ = 0;
+  std::vector<std::vector<FaceSegment>> face_segments_;
+  std::vector<Eigen::AlignedBox3d> element_boxes_P_;
+  geometry::AabbTree element_tree_;
+  geometry::AabbTree triangle_tree_;
+  std::vector<int> triangle_face_;
+  std::vector<std::vector<int>> face_vertices_;   // sorted, for InClosure
+  std::vector<std::vector<int>> face_edges_;      // sorted
+  std::vector<std::vector<ElementRef>> parents_;  // by slot
+};
+
+struct ContactOptions {
+  // Two elements closer than this are in contact (metres). A value <= 0 selects
+  // DefaultTolerance(A, B).
+  double tolerance = 0.0;
+  // When A and B are apart, also find the minimum distance and the closest elements (a
+  // nearest-element search; skip it in loops that only need the contact set).
+  bool compute_distance = true;
+};
+
+// 1e-4 times the smaller part's bounding-box diagonal: 10 um for a 10 cm part.
+double DefaultTolerance(const ContactGeometry& a, const ContactGeometry& b);
+
+// What DetectContacts found. Every point and normal is expressed in the query frame W.
+struct ContactResult {
+  double tolerance = 0.0;    // the tolerance used, metres
+  bool penetrating = false;  // A and B overlap by more than the tolerance
+  double depth = 0.0;        // estimated penetration depth, metres (docs/contacts.md)
+  // Separation: the minimum distance when apart (> tolerance; +inf when not computed), the
+  // smallest EC distance when in contact, -depth when penetrating.
+  double distance = 0.0;
+  // The closest elements (apart), the deepest pair (penetrating), or the EC with the smallest
+  // distance (in contact); p_*_W are their closest points.
+  ElementRef closest_a, closest_b;
+  Eigen::Vector3d closest_p_A_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d closest_p_B_W = Eigen::Vector3d::Zero();
+  ContactFormation cf;
+  std::vector<ElementaryContact> ecs;
+
+  bool in_contact() const { return !cf.empty(); }
+};
+
+// Scratch space for DetectContacts; one per thread. Its buffers are reused: after a warm-up
+// query of similar size, queries do not allocate. The members are internal working storage.
+struct ContactWorkspace {
+  struct Touch {
+    PcType type;
+    ElementRef a, b;
+    std::uint64_t key;
+  };
+  std::vector<Eigen::Vector3d> p_A_B;                         // A's vertices in B's frame
+  std::vector<Eigen::Vector3d> nhat_A_B;                      // A's face normals in B's frame
+  std::vector<double> offset_A_B;                             // A's face plane offsets in B's frame
+  std::vector<std::pair<ElementRef, ElementRef>> candidates;  // from the broad phase
+  std::vector<Touch> touching;
+  std::vector<std::uint64_t> touching_keys;  // sorted
+  std::vector<Eigen::Vector2d> poly2d, scratch2d, clip_a, clip_b;
+  std::vector<double> cuts;
+  std::vector<std::pair<double, double>> intervals, removed;
+  std::vector<std::array<double, 4>> pieces;   // (t_lo, tag_lo, t_hi, tag_hi)
+  std::vector<std::array<double, 3>> pierced;  // (edge, depth, face)
+};
+
+// Finds every principal contact between A (at X_WA) and B (at X_WB) within the tolerance,
+// decomposes each into elementary contacts, and reports penetration or, when apart, the
+// minimum distance (docs/contacts.md gives the rules). Cost for parts of n_A and n_B elements:
+// about O((n_A + k) log n_B) with k the candidate pairs the broad phase keeps.
+void DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
+                    const Pose& X_WB, const ContactOptions& options, ContactWorkspace& workspace,
+                    ContactResult& result);
+
+// Convenience form that allocates its own workspace and result.
+ContactResult DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
+                             const Pose& X_WB, const ContactOptions& options = {});
+
+}  // namespace cfverify::contact

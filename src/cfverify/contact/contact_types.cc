@@ -1,0 +1,122 @@
+#include "cfverify/contact/contact_types.h"
+
+#include <algorithm>
+#include <charconv>
+
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
+
+namespace cfverify::contact {
+namespace {
+
+struct PcTypeEntry {
+  PcType type;
+  std::string_view name;
+  bool degenerate;
+};
+
+// One row per type: the table the names, parsing and degeneracy read from.
+constexpr PcTypeEntry kPcTypes[] = {
+    {PcType::kFaceFace, "face-face", false},
+    {PcType::kFaceEdge, "face-edge", false},
+    {PcType::kEdgeFace, "edge-face", false},
+    {PcType::kFaceVertex, "face-vertex", false},
+    {PcType::kVertexFace, "vertex-face", false},
+    {PcType::kEdgeEdgeCross, "edge-edge", false},
+    {PcType::kEdgeEdgeParallel, "edge-edge-parallel", true},
+    {PcType::kEdgeVertex, "edge-vertex", true},
+    {PcType::kVertexEdge, "vertex-edge", true},
+    {PcType::kVertexVertex, "vertex-vertex", true},
+};
+
+}  // namespace
+
+std::string ElementRef::Name() const {
+  const char prefix = kind == ElementKind::kFace ? 'f' : kind == ElementKind::kEdge ? 'e' : 'v';
+  return prefix + std::to_string(index);
+}
+
+ElementRef ParseElementRef(std::string_view name) {
+  ElementRef ref;
+  if (name.size() >= 2) {
+    switch (name[0]) {
+      case 'f':
+        ref.kind = ElementKind::kFace;
+        break;
+      case 'e':
+        ref.kind = ElementKind::kEdge;
+        break;
+      case 'v':
+        ref.kind = ElementKind::kVertex;
+        break;
+      default:
+        ref.index = -2;
+    }
+    if (ref.index != -2) {
+      int value = -1;
+      const auto [end, ec] = std::from_chars(name.data() + 1, name.data() + name.size(), value);
+      if (ec == std::errc() && end == name.data() + name.size() && value >= 0) {
+        ref.index = value;
+        return ref;
+      }
+    }
+  }
+  throw Error(ErrorCode::kInvalidArgument,
+              StrCat("'", name, "' is not an element name; expected fN, eN or vN"));
+}
+
+std::string_view PcTypeName(PcType type) { return kPcTypes[static_cast<int>(type)].name; }
+
+bool IsDegenerate(PcType type) { return kPcTypes[static_cast<int>(type)].degenerate; }
+
+PcType ParsePcType(std::string_view name) {
+  for (const PcTypeEntry& e : kPcTypes) {
+    if (e.name == name) return e.type;
+  }
+  throw Error(ErrorCode::kInvalidArgument, StrCat("'", name, "' is not a principal contact type"));
+}
+
+PcType PcTypeOf(ElementKind a, ElementKind b, bool parallel_edges) {
+  using K = ElementKind;
+  // Indexed [kind of A's element][kind of B's element].
+  static constexpr PcType kTable[3][3] = {
+      {PcType::kVertexVertex, PcType::kVertexEdge, PcType::kVertexFace},
+      {PcType::kEdgeVertex, PcType::kEdgeEdgeCross, PcType::kEdgeFace},
+      {PcType::kFaceVertex, PcType::kFaceEdge, PcType::kFaceFace},
+  };
+  if (a == K::kEdge && b == K::kEdge && parallel_edges) return PcType::kEdgeEdgeParallel;
+  return kTable[static_cast<int>(a)][static_cast<int>(b)];
+}
+
+void ContactFormation::Canonicalize() {
+  std::sort(pcs.begin(), pcs.end(),
+            [](const PrincipalContact& x, const PrincipalContact& y) { return x.Key() < y.Key(); });
+  pcs.erase(std::unique(pcs.begin(), pcs.end(),
+                        [](const PrincipalContact& x, const PrincipalContact& y) {
+                          return x.Key() == y.Key();
+                        }),
+            pcs.end());
+}
+
+std::string ContactFormation::ToString() const {
+  std::string out = "{";
+  for (size_t i = 0; i < pcs.size(); ++i) {
+    if (i) out += ' ';
+    out += StrCat(PcTypeName(pcs[i].type), "(", pcs[i].a.Name(), ",", pcs[i].b.Name(), ")");
+  }
+  return out + "}";
+}
+
+std::string_view EcTypeName(EcType type) {
+  switch (type) {
+    case EcType::kVertexFace:
+      return "vertex-face";
+    case EcType::kFaceVertex:
+      return "face-vertex";
+    case EcType::kEdgeEdge:
+      return "edge-edge";
+  }
+  return "edge-edge";
+}
+
+}  // namespace cfverify::contact

@@ -15,6 +15,8 @@ packages=(
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libyaml-cpp-dev libassimp-dev
+  # assimp's CMake config links libz.so, which libassimp-dev does not pull in
+  zlib1g-dev
   # drawing graphs
   graphviz
 )

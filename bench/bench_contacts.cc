@@ -47,18 +47,18 @@ Scene MakeScene(TriangleMesh ma, TriangleMesh mb, std::vector<Pose> poses) {
   return s;
 }
 
-// A 2 cm cube against the AGH block with a square through-hole (10 faces): on the top face,
-// half over the hole, on an edge, against the hole's wall, hovering.
+// A 1 cm cube against the AGH block with a square through-hole (10 faces): on the top face's
+// rim, half over the hole, on an edge, against the hole's wall, hovering.
 Scene& CubeVsHoleBlock() {
   static Scene s = [] {
-    const double h = 0.01, top = 0.025;
+    const double h = 0.005, top = 0.025, wall = 0.0144957;
     const Eigen::Matrix3d tilt = AngleAxisd(M_PI / 4, Vector3d::UnitX()).toRotationMatrix();
     return MakeScene(cfverify::geometry::MakeBoxMesh(Vector3d::Constant(2 * h)),
                      cfverify::geometry::LoadTriangleMesh(
                          kData + "/parts/agh_peg_hole/4gon_box_t5mm.stl", 0.001),
-                     {At({0.02, 0.0, top + h}), At({0.0145, 0.0, top + h}),
-                      At({0.02, 0.0, top + h * std::sqrt(2.0)}, tilt), At({0.0145 - h, 0.0, 0.0}),
-                      At({0.02, 0.0, top + h + 1e-3})});
+                     {At({0.022, 0.0, top + h}), At({wall, 0.0, top + h}),
+                      At({0.022, 0.0, top + h * std::sqrt(2.0)}, tilt), At({wall - h, 0.0, 0.0}),
+                      At({0.022, 0.0, top + h + 1e-3})});
   }();
   return s;
 }
@@ -126,8 +126,7 @@ void BM_Contacts_AghPegInHole(benchmark::State& state) { RunContacts(state, PegI
 void BM_FclDistance_AghPegInHole(benchmark::State& state) { RunFclDistance(state, PegInHole()); }
 BENCHMARK(BM_Contacts_CubeVsHoleBlock);
 // One pose at a time, to see which contact states cost most.
-void BM_Contacts_PegInHolePose(benchmark::State& state) {
-  Scene& s = PegInHole();
+void RunOnePose(benchmark::State& state, Scene& s) {
   cfverify::contact::ContactWorkspace ws;
   cfverify::contact::ContactResult result;
   const Pose X = s.poses[state.range(0)];
@@ -137,7 +136,13 @@ void BM_Contacts_PegInHolePose(benchmark::State& state) {
   }
   state.counters["candidates"] = ws.candidates.size();
   state.counters["touching"] = ws.touching.size();
+  state.counters["pcs"] = result.cf.pcs.size();
 }
+void BM_Contacts_PegInHolePose(benchmark::State& state) { RunOnePose(state, PegInHole()); }
+void BM_Contacts_CubeVsHoleBlockPose(benchmark::State& state) {
+  RunOnePose(state, CubeVsHoleBlock());
+}
+BENCHMARK(BM_Contacts_CubeVsHoleBlockPose)->DenseRange(0, 4);
 BENCHMARK(BM_Contacts_PegInHolePose)->DenseRange(0, 4);
 BENCHMARK(BM_FclDistance_CubeVsHoleBlock);
 BENCHMARK(BM_Contacts_AghPegInHole);

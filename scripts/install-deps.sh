@@ -11,7 +11,7 @@ fi
 packages=(
   # toolchain
   build-essential cmake pkg-config git ca-certificates clang-format
-  # libraries (see docs/dependencies.md)
+  # libraries (docs/dependencies.md says what each is for)
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libyaml-cpp-dev libassimp-dev

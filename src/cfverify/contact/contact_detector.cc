@@ -287,10 +287,12 @@ void ContactDetector::BroadPhase() {
     box.min() -= grow;
     box.max() += grow;
     const ElementRef a = A_.SlotElement(slot_a);
-    B_.element_tree().Query(box, [&](int slot_b) {
-      const ElementRef b = B_.SlotElement(slot_b);
-      if (!SeparatedByFacePlane(a, b)) ws_.candidates.emplace_back(a, b);
-    });
+    for (const ElementKind kind : {ElementKind::kVertex, ElementKind::kEdge, ElementKind::kFace}) {
+      B_.tree(kind).Query(box, [&](int index) {
+        const ElementRef b{kind, index};
+        if (!SeparatedByFacePlane(a, b)) ws_.candidates.emplace_back(a, b);
+      });
+    }
   };
   for (size_t v = 0; v < poly.vertices().size(); ++v) {
     query(A_.ElementSlot(ElementKind::kVertex, v), Eigen::AlignedBox3d(pA(v), pA(v)));
@@ -438,11 +440,19 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
   auto& tri_b = ws_.clip_b;
   for (int ta : FA.triangles) {
     tri_a.resize(3);
-    for (int k = 0; k < 3; ++k)
+    Eigen::AlignedBox2d box_a;
+    for (int k = 0; k < 3; ++k) {
       tri_a[k] = FaceUv(FB, X_BA_ * meshA.vertices_P[meshA.triangles[ta][k]]);
+      box_a.extend(tri_a[k]);
+    }
     for (int tb : FB.triangles) {
       tri_b.resize(3);
-      for (int k = 0; k < 3; ++k) tri_b[k] = FaceUv(FB, meshB.vertices_P[meshB.triangles[tb][k]]);
+      Eigen::AlignedBox2d box_b;
+      for (int k = 0; k < 3; ++k) {
+        tri_b[k] = FaceUv(FB, meshB.vertices_P[meshB.triangles[tb][k]]);
+        box_b.extend(tri_b[k]);
+      }
+      if (!box_a.intersects(box_b)) continue;  // cheap reject before clipping
       if (geometry::PolygonArea2d(tri_b) < 0.0) std::swap(tri_b[1], tri_b[2]);
       geometry::ClipConvexPolygon2d(tri_a, tri_b, ws_.poly2d, ws_.scratch2d);
       if (ws_.poly2d.size() < 3) continue;
@@ -920,39 +930,41 @@ void ContactDetector::Distance() {
   };
   for (size_t v = 0; v < A_.poly().vertices().size(); ++v) {
     const Vector3d& p = pA(v);
-    B_.element_tree().QueryNear(
-        p, [&] { return best; },
-        [&](int slot) {
-          Vector3d c = Vector3d::Zero();
-          const ElementRef b = B_.SlotElement(slot);
-          offer(point_element(B_, b, p, &c, best), {K::kVertex, static_cast<int>(v)}, b, p, c);
-        });
+    for (const K kind : {K::kVertex, K::kEdge, K::kFace}) {
+      B_.tree(kind).QueryNear(
+          p, [&] { return best; },
+          [&](int index) {
+            Vector3d c = Vector3d::Zero();
+            const ElementRef b{kind, index};
+            offer(point_element(B_, b, p, &c, best), {K::kVertex, static_cast<int>(v)}, b, p, c);
+          });
+    }
   }
   for (size_t v = 0; v < B_.poly().vertices().size(); ++v) {
     const Vector3d& p = pB(v);
     const Vector3d p_A = X_AB_ * p;
-    A_.element_tree().QueryNear(
-        p_A, [&] { return best; },
-        [&](int slot) {
-          Vector3d c = Vector3d::Zero();
-          const ElementRef a = A_.SlotElement(slot);
-          const double d = point_element(A_, a, p_A, &c, best);
-          offer(d, a, {K::kVertex, static_cast<int>(v)}, X_BA_ * c, p);
-        });
+    for (const K kind : {K::kVertex, K::kEdge, K::kFace}) {
+      A_.tree(kind).QueryNear(
+          p_A, [&] { return best; },
+          [&](int index) {
+            Vector3d c = Vector3d::Zero();
+            const ElementRef a{kind, index};
+            const double d = point_element(A_, a, p_A, &c, best);
+            offer(d, a, {K::kVertex, static_cast<int>(v)}, X_BA_ * c, p);
+          });
+    }
   }
   for (size_t e = 0; e < A_.poly().edges().size(); ++e) {
     const Vector3d a0 = pA_of_edge(e, 0), a1 = pA_of_edge(e, 1);
     Eigen::AlignedBox3d box(a0, a0);
     box.extend(a1);
-    const auto& boxes_B = B_.element_boxes_P();
     auto box_distance = [&box](const Eigen::AlignedBox3d& other) {
       return std::sqrt(box.squaredExteriorDistance(other));
     };
-    B_.element_tree().QueryNearBy(
+    B_.tree(K::kEdge).QueryNearBy(
         box_distance, [&] { return best; },
-        [&](int slot) {
-          const ElementRef b = B_.SlotElement(slot);
-          if (b.kind != K::kEdge || box_distance(boxes_B[slot]) >= best) return;
+        [&](int index) {
+          const ElementRef b{K::kEdge, index};
           double s, t;
           Vector3d ca, cb;
           const double d = geometry::SegmentSegmentClosest(

@@ -30,7 +30,7 @@ class ContactGeometry {
   };
   const std::vector<FaceSegment>& face_segments(int face) const { return face_segments_[face]; }
 
-  // Element e of kind k has index ElementSlot(k, e) in element_boxes() and element_tree().
+  // Element e of kind k has index ElementSlot(k, e) in element_boxes_P().
   int ElementSlot(ElementKind kind, int index) const {
     return kind == ElementKind::kVertex ? index
            : kind == ElementKind::kEdge ? num_vertices_ + index
@@ -42,7 +42,11 @@ class ContactGeometry {
     return {ElementKind::kFace, slot - num_vertices_ - num_edges_};
   }
   const std::vector<Eigen::AlignedBox3d>& element_boxes_P() const { return element_boxes_P_; }
-  const geometry::AabbTree& element_tree() const { return element_tree_; }
+  // One tree per element kind over the boxes of that kind's elements (items are indices of
+  // that kind): small vertex and edge boxes are not drowned in large face boxes.
+  const geometry::AabbTree& tree(ElementKind kind) const {
+    return kind_trees_[static_cast<int>(kind)];
+  }
   const geometry::AabbTree& triangle_tree() const { return triangle_tree_; }
   // The face a triangle of poly().mesh() was merged into.
   int TriangleFace(int triangle) const { return triangle_face_[triangle]; }
@@ -59,7 +63,7 @@ class ContactGeometry {
   int num_edges_ = 0;
   std::vector<std::vector<FaceSegment>> face_segments_;
   std::vector<Eigen::AlignedBox3d> element_boxes_P_;
-  geometry::AabbTree element_tree_;
+  std::array<geometry::AabbTree, 3> kind_trees_;
   geometry::AabbTree triangle_tree_;
   std::vector<int> triangle_face_;
   std::vector<std::vector<int>> face_vertices_;   // sorted, for InClosure

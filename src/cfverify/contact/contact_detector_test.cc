@@ -242,6 +242,39 @@ TEST_F(CubeOnTable, EdgesCrossedDeeplyAreDetectedWithoutAVertexInside) {
   EXPECT_LE(r.depth, 2 * delta);
 }
 
+TEST(ContactDetector, VertexOfBUnderAFaceOfAIsFaceVertex) {
+  // B is the cube turned vertex up (the diagonal (1, 1, 1) onto +z puts the vertex (h, h, h)
+  // h sqrt(3) above its centre); A is a plate whose bottom face rests on that vertex.
+  const ContactGeometry plate = Box(1.0, 1.0, 0.1);
+  const ContactGeometry cube = Box(kSide, kSide, kSide);
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond::FromTwoVectors(Vector3d(1, 1, 1), Vector3d::UnitZ()).toRotationMatrix();
+  const double apex = kHalf * std::sqrt(3.0);
+  const ContactResult r =
+      DetectContacts(plate, cube, At({0.1, 0.2, apex + 0.05}), At(Vector3d::Zero(), R));
+  ASSERT_EQ(r.cf.pcs.size(), 1u) << r.cf.ToString();
+  EXPECT_EQ(r.cf.pcs[0].type, PcType::kFaceVertex);
+  EXPECT_EQ(r.cf.pcs[0].a, FaceWithNormal(plate, -Vector3d::UnitZ()));
+  ASSERT_EQ(r.ecs.size(), 1u);
+  EXPECT_EQ(r.ecs[0].type, EcType::kFaceVertex);
+  EXPECT_TRUE(r.ecs[0].p_B_W.isApprox(Vector3d(0, 0, apex), 1e-12));
+  EXPECT_TRUE(r.ecs[0].nhat_BA_W.isApprox(Vector3d::UnitZ(), 1e-12));  // from B up into A
+}
+
+TEST(ContactDetector, NonConvexAOverAFixedPeg) {
+  // Roles of the peg-in-hole case swapped: A is the block with the through-hole, B the fixed
+  // peg. Moved by -0.3536 mm in x, the hole's +x wall lies on the peg's +x face.
+  const ContactGeometry block = Mesh("/parts/agh_peg_hole/4gon_box_t5mm.stl", 0.001);
+  const ContactGeometry peg = Mesh("/parts/agh_peg_hole/4gon_peg.stl", 0.001);
+  const ContactResult r = DetectContacts(block, peg, At({-0.0003536, 0, 0}), Pose::Identity());
+  ASSERT_EQ(r.cf.pcs.size(), 1u) << r.cf.ToString();
+  EXPECT_EQ(r.cf.pcs[0].type, PcType::kFaceFace);
+  EXPECT_EQ(r.cf.pcs[0].a, FaceWithNormal(block, -Vector3d::UnitX(), -0.0144957));
+  EXPECT_EQ(r.cf.pcs[0].b, FaceWithNormal(peg, Vector3d::UnitX()));
+  EXPECT_EQ(CountEcs(r, EcType::kEdgeEdge), 4);
+  for (const auto& ec : r.ecs) EXPECT_TRUE(ec.nhat_BA_W.isApprox(Vector3d::UnitX(), 1e-9));
+}
+
 TEST(ContactDetector, CubeInACornerIsThreeFaceFace) {
   const ContactGeometry cube = Box(kSide, kSide, kSide);
   const ContactGeometry corner = Mesh("/meshes/corner_block.obj");

@@ -49,7 +49,10 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
     }
     element_boxes_P_.push_back(box);
   }
-  element_tree_ = geometry::AabbTree(element_boxes_P_);
+  const auto begin = element_boxes_P_.begin();
+  kind_trees_[0] = geometry::AabbTree({begin, begin + num_vertices_});
+  kind_trees_[1] = geometry::AabbTree({begin + num_vertices_, begin + num_vertices_ + num_edges_});
+  kind_trees_[2] = geometry::AabbTree({begin + num_vertices_ + num_edges_, element_boxes_P_.end()});
 
   const auto& mesh = poly_.mesh();
   std::vector<Eigen::AlignedBox3d> triangle_boxes;

@@ -9,6 +9,17 @@
 
 namespace cfverify::geometry {
 
+// Box overlap without early exits: traversals test many boxes whose outcome is hard to
+// predict, and six comparisons combined with & beat a chain of branches.
+inline bool BoxesOverlap(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  const auto& a0 = a.min();
+  const auto& a1 = a.max();
+  const auto& b0 = b.min();
+  const auto& b1 = b.max();
+  return (a0.x() <= b1.x()) & (b0.x() <= a1.x()) & (a0.y() <= b1.y()) & (b0.y() <= a1.y()) &
+         (a0.z() <= b1.z()) & (b0.z() <= a1.z());
+}
+
 // A static bounding-volume hierarchy of axis-aligned boxes (median split on the longest axis).
 // Built once; queries do not allocate and are safe from many threads at once.
 // Cost: building O(n log n); a box query O(log n + k) for k hits.
@@ -99,10 +110,10 @@ void AabbTree::Query(const Eigen::AlignedBox3d& query, Visit&& visit) const {
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (!node.box.intersects(query)) continue;
+    if (!BoxesOverlap(node.box, query)) continue;
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        if (item_boxes_[i].intersects(query)) visit(items_[i]);
+        if (BoxesOverlap(item_boxes_[i], query)) visit(items_[i]);
       }
     } else {
       stack[top++] = node.right;

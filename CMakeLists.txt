@@ -26,6 +26,10 @@ if(CFVERIFY_WERROR)
   add_compile_options(-Werror)
 endif()
 if(CFVERIFY_SANITIZE)
+  # Under ASan, Eigen stops trusting glibc's malloc alignment and switches to its own aligned
+  # allocator, while Debian's KDL was built with plain malloc: blocks crossing into KDL would be
+  # freed by the wrong allocator. glibc's malloc is 16-byte aligned on x86-64; say so.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -54,6 +58,7 @@ include(cmake/cfverify_helpers.cmake)
 add_subdirectory(src/cfverify/common)
 add_subdirectory(src/cfverify/geometry)
 add_subdirectory(src/cfverify/contact)
+add_subdirectory(src/cfverify/robot)
 add_subdirectory(src/cfverify/io)
 add_subdirectory(apps/cfverify)
 if(CFVERIFY_BUILD_BENCHMARKS)

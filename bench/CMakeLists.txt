@@ -3,3 +3,9 @@ add_executable(bench_contacts bench_contacts.cc)
 target_link_libraries(bench_contacts PRIVATE cfverify::contact cfverify::geometry fcl
                                              benchmark::benchmark)
 target_compile_definitions(bench_contacts PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+
+add_executable(bench_robot bench_robot.cc)
+target_link_libraries(bench_robot PRIVATE cfverify::robot cfverify::geometry benchmark::benchmark
+                                          ${orocos_kdl_LIBRARIES} fcl)
+target_include_directories(bench_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_compile_definitions(bench_robot PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")

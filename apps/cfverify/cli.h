@@ -23,5 +23,6 @@ void PrintJson(const nlohmann::json& doc);
 void RegisterMeshCommand(CLI::App& app, CliContext& ctx);
 void RegisterContactsCommand(CLI::App& app, CliContext& ctx);
 void RegisterDemoCommand(CLI::App& app, CliContext& ctx);
+void RegisterRobotCommands(CLI::App& app, CliContext& ctx);
 
 }  // namespace cfverify::cli

@@ -83,6 +83,32 @@ expect contacts_negative_tolerance nonzero 'tolerance must be' -- \
   --tolerance -1
 expect contacts_missing_option nonzero 'pose-a' -- "$bin" contacts --a box:1,1,1 --b box:1,1,1
 
+# robot commands (docs/robot.md)
+kuka=$data/robots/kuka361/kuka361.urdf
+kr16=$data/robots/kuka_kr16_2/kr16_2.urdf
+expect fk_kuka_home 0 '2\.265' -- "$bin" fk --urdf "$kuka" --q "0 0 0 0 0 0" --json
+expect ik_reachable_has_solutions 0 '^ +-?[0-9]+\.[0-9]+,?$' -- \
+  "$bin" ik --urdf "$kuka" --pose "0.5 0.3 1.2 0 1 0 0" --all --json
+expect ik_unreachable_empty 0 '"solutions": \[\]' -- \
+  "$bin" ik --urdf "$kuka" --pose "5 0 1 1 0 0 0" --all --json
+expect robot_kr16_closed_form 0 'closed form' -- "$bin" robot --urdf "$kr16"
+expect fk_wrong_count nonzero 'expected 6 joint values, got 5' -- \
+  "$bin" fk --urdf "$kuka" --q "0 0 0 0 0"
+expect fk_nan nonzero 'not finite' -- "$bin" fk --urdf "$kuka" --q "0 0 nan 0 0 0"
+printf '<robot name="r"><link name="a"/>' >"$tmp/malformed.urdf"
+expect urdf_malformed nonzero 'malformed.urdf' -- "$bin" robot --urdf "$tmp/malformed.urdf"
+cat >"$tmp/missing_mesh.urdf" <<'URDF'
+<robot name="r">
+  <link name="a"><collision><geometry><mesh filename="nowhere.stl"/></geometry></collision></link>
+  <link name="b"/>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+URDF
+expect urdf_missing_mesh nonzero 'nowhere.stl' -- "$bin" robot --urdf "$tmp/missing_mesh.urdf"
+expect urdf_no_chain nonzero 'link_6|chain|no_such_link' -- \
+  "$bin" fk --urdf "$kuka" --tip no_such_link --q "0 0 0 0 0 0"
+
 # demo: writes its output atomically and says what it did
 expect demo_runs 0 'contact analysis' -- "$bin" demo -o "$tmp/demo"
 expect demo_output 0 'cfverify.contact-demo/1' -- cat "$tmp/demo/contacts.json"

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   cli::RegisterMeshCommand(app, ctx);
   cli::RegisterContactsCommand(app, ctx);
   cli::RegisterDemoCommand(app, ctx);
+  cli::RegisterRobotCommands(app, ctx);
 
   // --json is known before parsing, so that even usage errors come out as JSON.
   bool json = false;

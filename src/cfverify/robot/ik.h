@@ -1,0 +1,112 @@
+#pragma once
+
+// Inverse kinematics returning every solution within the joint limits.
+//
+// Closed form (RobotModel::ik_kind() == kClosedForm): for 6R chains whose axes 2 and 3 are
+// parallel, axis 1 not parallel to them, and axes 4, 5, 6 meet in a point, detected from the
+// chain's geometry at load time (KR16-2, Kuka 361, most six-axis industrial arms). Joint zero
+// offsets, axis signs, a shoulder offset (axes 1-2), an elbow offset and a lateral offset are
+// all part of the measured geometry. Up to 2 (shoulder) x 2 (elbow) x 2 (wrist) = 8 branches,
+// each refined by Newton steps if needed and verified by forward kinematics, then every copy
+// q_i + 2 pi k of a revolute joint that fits its limits (continuous joints: the value in
+// [-pi, pi)).
+//
+// Numerical (any other chain, or on request): KDL's ChainIkSolverPos_LMA with unit weights and
+// a tight tolerance, from the given seeds and then random seeds drawn in the limits from the
+// caller's generator, each result refined by Newton steps with an exact rotation error,
+// verified by forward kinematics, mapped into the limits and deduplicated. It finds the
+// solutions its restarts happen to converge to, not necessarily all of them.
+//
+// Every returned solution satisfies |p_fk - p_goal| <= position_tolerance and
+// angle(R_fk^T R_goal) <= orientation_tolerance, and lies within the URDF limits. A pose at a
+// singularity of the closed form on any branch (wrist centre on axis 1, arm stretched or folded,
+// wrist axes 4 and 6 aligned: infinitely many solutions) or out of reach gives an empty list and
+// says why (IkOptions::keep_regular_branches_at_singularity relaxes the first); never a wrong
+// solution. docs/robot.md has the derivation, the conventions and the measured success rates.
+
+#include <random>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cfverify/common/pose.h"
+#include "cfverify/robot/kinematics.h"
+#include "cfverify/robot/robot_model.h"
+
+namespace cfverify::robot {
+
+enum class IkMethod {
+  kAuto,        // the closed form when the chain admits it, else numerical
+  kClosedForm,  // throws Error(kInvalidArgument) when the chain does not admit it
+  kNumerical,   // KDL LMA from seeded restarts, for any chain
+};
+
+struct IkOptions {
+  IkMethod method = IkMethod::kAuto;
+  // Verification: a candidate is kept only if its forward kinematics is this close to the goal.
+  double position_tolerance = 1e-9;     // m
+  double orientation_tolerance = 1e-9;  // rad
+  // Newton steps (6 x 6 solve, exact pose error) applied to a candidate that misses the
+  // tolerances, before it is verified again and dropped if it still misses.
+  int refine_iterations = 4;
+  // Closed form: a pose closer than this to a singular set gives kSingular (unitless: sines of
+  // the wrist angle, relative distances to the shoulder axis and to the elbow's reach limits).
+  double singularity_tolerance = 1e-10;
+  // Closed form: when the goal is singular for some branches only (e.g. the wrist aligned on
+  // one elbow branch while the other elbow branch is regular), false (the default) returns an
+  // empty list with kSingular; true returns the finite solutions of the regular branches.
+  bool keep_regular_branches_at_singularity = false;
+  // Two solutions whose joint values all differ by less than this are reported once (rad, m).
+  double duplicate_tolerance = 1e-7;
+  // Report every q_i + 2 pi k of revolute joints that fits the limits (false: only the copy
+  // nearest the middle of each joint's range).
+  bool include_turn_copies = true;
+  // Numerical: seeds tried first (each must have num_joints() values), then `restarts` random
+  // seeds drawn uniformly in the limits (continuous joints: [-pi, pi)).
+  std::vector<Eigen::VectorXd> seeds;
+  int restarts = 24;
+  // Numerical: stop after this many distinct solutions (0: run every restart).
+  int max_solutions = 0;
+  // KDL LMA parameters: iteration cap, and tolerance on the norm of the (unit-weighted) pose
+  // error. KDL's rotation error is rounded to zero below ~5e-7 rad, so the Newton refinement
+  // above finishes the job.
+  int lma_max_iterations = 500;
+  double lma_eps = 1e-12;
+};
+
+enum class IkStatus {
+  kSolved,         // at least one solution
+  kUnreachable,    // no real solution of the closed form (position or orientation out of reach)
+  kSingular,       // the goal is at a singularity of the closed form
+  kOutsideLimits,  // solutions exist, none within the joint limits
+  kNotFound,       // numerical: no restart converged to a verified solution
+};
+std::string_view IkStatusName(IkStatus status);  // "solved", "unreachable", ...
+
+struct IkResult {
+  std::vector<Eigen::VectorXd> solutions;  // each within limits, verified, distinct
+  IkStatus status = IkStatus::kNotFound;
+  IkMethod method = IkMethod::kClosedForm;  // the method that ran (never kAuto)
+  int candidates = 0;                       // branches (closed form) or restarts (numerical) tried
+  int rejected = 0;              // candidates that failed the verification after refinement
+  bool singular_branch = false;  // closed form: some branch was at a singularity
+};
+
+// All solutions for the tip pose X_base_tip_goal. `rng` seeds the numerical restarts (unused by
+// the closed form; pass a seeded std::mt19937_64 for reproducible results). Throws
+// Error(kInvalidArgument) on a non-finite goal, a seed of the wrong size or kClosedForm on a
+// chain that does not admit it. Cost: closed form a few us; numerical about
+// (seeds + restarts) x 100 us.
+IkResult SolveIk(const RobotModel& model, RobotWorkspace& ws, const Pose& X_base_tip_goal,
+                 std::mt19937_64& rng, const IkOptions& options = {});
+
+// Same for the goal of a frame F rigidly attached to the tip (the held A: X_tip_F = X_tip_A):
+// solves for X_base_tip = X_base_F_goal * X_tip_F^-1.
+IkResult SolveIkForFrame(const RobotModel& model, RobotWorkspace& ws, const Pose& X_base_F_goal,
+                         const Pose& X_tip_F, std::mt19937_64& rng, const IkOptions& options = {});
+
+// The solution nearest `q_ref` (Euclidean norm of the difference), or -1 for an empty list.
+int NearestSolution(const std::vector<Eigen::VectorXd>& solutions, const Eigen::VectorXd& q_ref);
+
+}  // namespace cfverify::robot

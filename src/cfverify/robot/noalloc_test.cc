@@ -1,0 +1,149 @@
+// Proves that forward kinematics and the Jacobian allocate no memory once the workspace exists.
+// This executable replaces malloc & co. (glibc supports that: every call is forwarded to
+// __libc_malloc & co.) and counts the calls made while a flag is up, so allocations anywhere,
+// KDL and Eigen included, are seen. Under AddressSanitizer (which owns malloc) it is skipped.
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cfverify/robot/collision.h"
+#include "cfverify/robot/kinematics.h"
+#include "cfverify/robot/test_util.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define CFVERIFY_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CFVERIFY_COUNT_MALLOC 0
+#endif
+#endif
+#ifndef CFVERIFY_COUNT_MALLOC
+#define CFVERIFY_COUNT_MALLOC 1
+#endif
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+#if CFVERIFY_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t count, size_t size);
+void* __libc_realloc(void* p, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+void __libc_free(void* p);
+
+static void Count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+void* malloc(size_t size) {
+  Count();
+  return __libc_malloc(size);
+}
+void* calloc(size_t count, size_t size) {
+  Count();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, size_t size) {
+  Count();
+  return __libc_realloc(p, size);
+}
+void* memalign(size_t alignment, size_t size) {
+  Count();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) {
+  Count();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, size_t alignment, size_t size) {
+  Count();
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : ENOMEM;
+}
+void free(void* p) { __libc_free(p); }
+}
+#endif
+
+namespace cfverify::robot {
+namespace {
+
+// Counts the allocations made by `body`.
+template <typename F>
+long CountAllocations(F&& body) {
+  g_allocations = 0;
+  g_counting = true;
+  body();
+  g_counting = false;
+  return g_allocations.load();
+}
+
+std::vector<double>* g_escape = nullptr;  // keeps the compiler from eliding the allocation
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  const long n = CountAllocations([] { g_escape = new std::vector<double>(100); });
+  delete g_escape;
+  EXPECT_GE(n, 2);
+}
+
+void ExpectNoAllocation(const RobotModel& model) {
+  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  RobotWorkspace ws(model);
+  std::mt19937_64 rng(5);
+  std::vector<Eigen::VectorXd> qs;
+  for (int i = 0; i < 200; ++i) qs.push_back(testing::RandomJointVector(model, rng));
+  Jacobian6Xd J(6, model.num_joints());
+  Pose X_tip_A = Pose::Identity();
+  X_tip_A.translation() = Eigen::Vector3d(0.01, 0.02, 0.1);
+  ComputeLinkPoses(model, ws, qs[0]);  // first call sizes the buffer
+  double sink = 0.0;
+  const long n = CountAllocations([&] {
+    for (const Eigen::VectorXd& q : qs) {
+      sink += ForwardKinematics(model, ws, q).translation().x();
+      sink += ForwardKinematicsAndJacobian(model, ws, q, X_tip_A, &J).translation().y();
+      ComputeJacobian(model, ws, q, X_tip_A, &J);
+      sink += J(0, 0);
+      sink += ComputeLinkPoses(model, ws, q)[1].translation().z();
+    }
+  });
+  EXPECT_EQ(n, 0) << "allocations in " << qs.size() << " FK + Jacobian rounds";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoAllocation, Kr16ForwardKinematicsAndJacobian) { ExpectNoAllocation(testing::Kr16()); }
+
+TEST(NoAllocation, Kuka361ForwardKinematicsAndJacobian) { ExpectNoAllocation(testing::Kuka361()); }
+
+TEST(NoAllocation, CollisionCheckIsMeasured) {
+  // Not a promise (FCL's narrow phase is FCL's), only measured and recorded.
+  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  CollisionSceneSpec spec;
+  spec.environment.push_back(
+      {"B", ObjectShape::Box(Eigen::Vector3d(0.3, 0.3, 0.3)), Pose::Identity()});
+  CollisionScene scene(testing::Kr16(), spec);
+  CollisionWorkspace ws(scene);
+  std::mt19937_64 rng(6);
+  std::vector<Eigen::VectorXd> qs;
+  for (int i = 0; i < 100; ++i) qs.push_back(testing::RandomJointVector(testing::Kr16(), rng));
+  FindFirstCollision(scene, ws, qs[0]);
+  int hits = 0;
+  const long n = CountAllocations([&] {
+    for (const auto& q : qs) hits += FindFirstCollision(scene, ws, q).has_value() ? 1 : 0;
+  });
+  RecordProperty("allocations_per_collision_check", std::to_string(double(n) / qs.size()));
+  std::printf("[ collision ] %.2f allocations per FindFirstCollision (%d of %zu in collision)\n",
+              double(n) / qs.size(), hits, qs.size());
+}
+
+}  // namespace
+}  // namespace cfverify::robot

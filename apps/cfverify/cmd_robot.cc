@@ -17,6 +17,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/parse.h"
 #include "cfverify/common/pose.h"
 #include "cfverify/robot/ik.h"
 #include "cfverify/robot/kinematics.h"
@@ -64,22 +65,7 @@ RobotModel LoadRobot(const RobotArgs& args, bool load_collision) {
 // "q1 q2 ... qn" (spaces or commas) into numbers; the count and finiteness are checked by the
 // model against its joints.
 Eigen::VectorXd ParseJointValues(const std::string& text, const std::string& where) {
-  std::string cleaned = text;
-  for (char& c : cleaned) {
-    if (c == ',') c = ' ';
-  }
-  std::istringstream in(cleaned);
-  std::vector<double> values;
-  std::string token;
-  while (in >> token) {
-    char* end = nullptr;
-    const double v = std::strtod(token.c_str(), &end);
-    if (end == token.c_str() || *end != '\0') {
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat(where, ": '", token, "' is not a number in \"", text, "\""));
-    }
-    values.push_back(v);
-  }
+  const std::vector<double> values = ParseNumbers(text, where);
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 

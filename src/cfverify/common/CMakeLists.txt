@@ -1,5 +1,5 @@
 cfverify_add_library(common
-  SOURCES error.cc pose.cc
+  SOURCES error.cc parse.cc pose.cc
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 cfverify_add_test(cfverify_common_test

@@ -8,6 +8,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/parse.h"
 
 namespace cfverify {
 
@@ -33,18 +34,7 @@ Pose MakePose(const Eigen::Vector3d& position, const Eigen::Vector4d& quaternion
 }
 
 Pose ParsePose(std::string_view text, std::string_view where) {
-  std::istringstream in{std::string(text)};
-  std::vector<double> values;
-  std::string token;
-  while (in >> token) {
-    char* end = nullptr;
-    const double v = std::strtod(token.c_str(), &end);
-    if (end == token.c_str() || *end != '\0') {
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat(where, ": '", token, "' is not a number in pose \"", text, "\""));
-    }
-    values.push_back(v);
-  }
+  const std::vector<double> values = ParseNumbers(text, where);
   if (values.size() != 7) {
     throw Error(ErrorCode::kInvalidArgument,
                 StrCat(where, ": expected 7 numbers \"x y z qw qx qy qz\", got ", values.size(),

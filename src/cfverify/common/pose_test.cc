@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
+#include "cfverify/common/parse.h"
 
 namespace cfverify {
 namespace {
@@ -41,6 +42,17 @@ TEST(ParsePose, RejectsNaNAndWrongCount) {
   EXPECT_THROW(ParsePose("nan 0 0 1 0 0 0", "p"), Error);
   EXPECT_THROW(ParsePose("0 0 0 1 0 0", "p"), Error);
   EXPECT_THROW(ParsePose("0 0 zero 1 0 0 0", "p"), Error);
+}
+
+TEST(ParseNumbers, AcceptsSpacesAndCommasAndNamesTheBadToken) {
+  EXPECT_EQ(ParseNumbers("1, -2e-3 3", "q"), (std::vector<double>{1, -2e-3, 3}));
+  EXPECT_TRUE(ParseNumbers("  ", "q").empty());
+  try {
+    ParseNumbers("1 2x 3", "--q");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--q: '2x' is not a number"));
+  }
 }
 
 TEST(PoseJson, RoundTrips) {

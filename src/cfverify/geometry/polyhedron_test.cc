@@ -11,6 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cfverify/common/testing.h"
+
 #include "cfverify/common/error.h"
 #include "cfverify/geometry/polyhedron_json.h"
 #include "cfverify/geometry/triangle_mesh.h"
@@ -26,18 +28,6 @@ using Vec3 = Eigen::Vector3d;
 std::string DataPath(const std::string& relative) {
   return std::string(CFVERIFY_DATA_DIR) + "/" + relative;
 }
-
-// Runs `statement`, expects a cfverify::Error with `code` whose message matches `matcher`.
-#define EXPECT_CFV_ERROR(statement, error_code, matcher)             \
-  do {                                                               \
-    try {                                                            \
-      statement;                                                     \
-      ADD_FAILURE() << "expected cfverify::Error from: " #statement; \
-    } catch (const ::cfverify::Error& e) {                           \
-      EXPECT_EQ(e.code(), error_code) << e.what();                   \
-      EXPECT_THAT(std::string(e.what()), matcher);                   \
-    }                                                                \
-  } while (0)
 
 // ---------------------------------------------------------------------------------------------
 // Box meshes triangulated in different ways. The corners of a box of full size s centred at

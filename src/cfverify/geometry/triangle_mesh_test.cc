@@ -6,7 +6,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
 #include <Eigen/Geometry>
+#include "cfverify/common/testing.h"
 
 #include "cfverify/common/error.h"
 
@@ -20,17 +22,6 @@ using Vec3 = Eigen::Vector3d;
 std::string DataPath(const std::string& relative) {
   return std::string(CFVERIFY_DATA_DIR) + "/" + relative;
 }
-
-#define EXPECT_CFV_ERROR(statement, error_code, matcher)             \
-  do {                                                               \
-    try {                                                            \
-      statement;                                                     \
-      ADD_FAILURE() << "expected cfverify::Error from: " #statement; \
-    } catch (const ::cfverify::Error& e) {                           \
-      EXPECT_EQ(e.code(), error_code) << e.what();                   \
-      EXPECT_THAT(std::string(e.what()), matcher);                   \
-    }                                                                \
-  } while (0)
 
 // Signed volume of a closed, outward-oriented mesh (divergence theorem).
 double Volume(const TriangleMesh& mesh) {

@@ -283,31 +283,45 @@ void ContactDetector::BroadPhase() {
   ws_.candidates.clear();
   const auto& poly = A_.poly();
   const Vector3d grow = Vector3d::Constant(tol_);
-  auto query = [&](int slot_a, Eigen::AlignedBox3d box) {
+  const auto& boxes_B = B_.element_boxes_P();
+  auto add = [&](ElementRef a, ElementRef b) {
+    if (!SeparatedByFacePlane(a, b)) ws_.candidates.emplace_back(a, b);
+  };
+  // Edges: a tree query each. A vertex's candidates are among those of any edge at it (its box
+  // lies in the edge's), so each vertex rides along with the first edge of its list instead of
+  // making three tree queries of its own.
+  for (size_t e = 0; e < poly.edges().size(); ++e) {
+    const auto& edge = poly.edges()[e];
+    const ElementRef a{ElementKind::kEdge, static_cast<int>(e)};
+    Eigen::AlignedBox3d box(pA(edge.v0), pA(edge.v0));
+    box.extend(pA(edge.v1));
     box.min() -= grow;
     box.max() += grow;
-    const ElementRef a = A_.SlotElement(slot_a);
+    const bool carry0 = poly.vertices()[edge.v0].edges.front() == static_cast<int>(e);
+    const bool carry1 = poly.vertices()[edge.v1].edges.front() == static_cast<int>(e);
+    const Eigen::AlignedBox3d box0(pA(edge.v0) - grow, pA(edge.v0) + grow);
+    const Eigen::AlignedBox3d box1(pA(edge.v1) - grow, pA(edge.v1) + grow);
     for (const ElementKind kind : {ElementKind::kVertex, ElementKind::kEdge, ElementKind::kFace}) {
       B_.tree(kind).Query(box, [&](int index) {
         const ElementRef b{kind, index};
-        if (!SeparatedByFacePlane(a, b)) ws_.candidates.emplace_back(a, b);
+        add(a, b);
+        const auto& box_b = boxes_B[B_.ElementSlot(kind, index)];
+        if (carry0 && geometry::BoxesOverlap(box0, box_b)) add({ElementKind::kVertex, edge.v0}, b);
+        if (carry1 && geometry::BoxesOverlap(box1, box_b)) add({ElementKind::kVertex, edge.v1}, b);
       });
     }
-  };
-  for (size_t v = 0; v < poly.vertices().size(); ++v) {
-    query(A_.ElementSlot(ElementKind::kVertex, v), Eigen::AlignedBox3d(pA(v), pA(v)));
-  }
-  for (size_t e = 0; e < poly.edges().size(); ++e) {
-    Eigen::AlignedBox3d box(pA_of_edge(e, 0), pA_of_edge(e, 0));
-    box.extend(pA_of_edge(e, 1));
-    query(A_.ElementSlot(ElementKind::kEdge, e), box);
   }
   for (size_t f = 0; f < poly.faces().size(); ++f) {
+    const ElementRef a{ElementKind::kFace, static_cast<int>(f)};
     Eigen::AlignedBox3d box;
     for (const auto& loop : poly.faces()[f].loops) {
       for (int v : loop.vertices) box.extend(pA(v));
     }
-    query(A_.ElementSlot(ElementKind::kFace, f), box);
+    box.min() -= grow;
+    box.max() += grow;
+    for (const ElementKind kind : {ElementKind::kVertex, ElementKind::kEdge, ElementKind::kFace}) {
+      B_.tree(kind).Query(box, [&](int index) { add(a, {kind, index}); });
+    }
   }
 }
 

@@ -635,8 +635,10 @@ void ContactDetector::ElementaryContacts() {
               duplicate = duplicate || (r_.ecs[k].p_A_W - p).norm() <= tol_;
             }
             if (duplicate) continue;
-            const double sd_a = p_A.dot(FA.normal_P) - FA.offset;
-            AddEc(EcType::kFaceVertex, pc.a, {K::kVertex, w}, ipc, p - sd_a * n, p, n, false);
+            // A's point: where the line through p along the normal meets A's plane.
+            const Vector3d& na = nA(pc.a.index);
+            const double t = (ws_.offset_A_B[pc.a.index] - na.dot(p)) / na.dot(n);
+            AddEc(EcType::kFaceVertex, pc.a, {K::kVertex, w}, ipc, p + t * n, p, n, false);
           }
         }
         // (iii) Crossings of A's boundary edges with B's, away from their end vertices.

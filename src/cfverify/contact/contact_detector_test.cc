@@ -113,6 +113,23 @@ TEST_F(CubeOnTable, HalfOverTheEdgeHasTwoVertexFaceAndTwoEdgeEdgeEcs) {
   }
 }
 
+TEST_F(CubeOnTable, FaceVertexEcOfAFaceFaceContactHasItsPointOnA) {
+  // Over the table's corner, half a tolerance above it: the contact region is the quarter
+  // [0.45, 0.5]^2 and the table's corner vertex (0.5, 0.5, 0.05) lies under the cube's bottom
+  // face: a face-vertex EC whose point on A is on the cube's bottom plane and whose distance is
+  // +0.5 tolerance (apart).
+  const double tol = DefaultTolerance(cube_, table_);
+  const ContactResult r = Detect(At({0.5, 0.5, kTableTop + kHalf + 0.5 * tol}));
+  ASSERT_EQ(r.cf.pcs.size(), 1u) << r.cf.ToString();
+  ASSERT_EQ(CountEcs(r, EcType::kFaceVertex), 1);
+  for (const auto& ec : r.ecs) {
+    EXPECT_NEAR(ec.distance, 0.5 * tol, 1e-12);
+    EXPECT_NEAR(ec.p_A_W.z(), kTableTop + 0.5 * tol, 1e-12);
+    EXPECT_NEAR(ec.p_B_W.z(), kTableTop, 1e-12);
+    EXPECT_NEAR((ec.p_A_W - ec.p_B_W).dot(ec.nhat_BA_W), ec.distance, 1e-15);
+  }
+}
+
 TEST_F(CubeOnTable, OnOneEdgeIsEdgeFaceWithTwoEcs) {
   // Turned 45 degrees about x: the lowest edge runs along x, h sqrt(2) below the centre.
   const Eigen::Matrix3d R = AngleAxisd(M_PI / 4, Vector3d::UnitX()).toRotationMatrix();

@@ -9,3 +9,7 @@ target_link_libraries(bench_robot PRIVATE cfverify::robot cfverify::geometry ben
                                           ${orocos_kdl_LIBRARIES} fcl)
 target_include_directories(bench_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_definitions(bench_robot PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+
+add_executable(bench_control bench_control.cc)
+target_link_libraries(bench_control PRIVATE cfverify::control benchmark::benchmark)
+target_compile_definitions(bench_control PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")

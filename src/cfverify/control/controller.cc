@@ -1,0 +1,832 @@
+// The virtual compliant controller (docs/control.md). Each step:
+//   1. checks the state: joint limits, singularity and link collisions (held A), then one
+//      contact query at the contact tolerance: penetration, unwanted and lost contacts;
+//   2. tests the task's end condition;
+//   3. builds the springs: constraining ECs from that query, tracked relaxation ECs, unintended
+//      ECs from a neighbour list refreshed every few steps (a query at the influence distance
+//      plus a skin), goal points; and for a held A torsion springs at joints near their limits
+//      and toward goal joint values, mapped to a wrench on A through the damped pseudo-inverse;
+//   4. integrates sum w = M tdot + D t with the linearly implicit Euler scheme
+//          (M + h D + h^2 K) t+ = M t + h w,
+//      K the springs' stiffness matrix (backward Euler on the linearised springs: stable for
+//      any stiffness and step);
+//   5. limits the step so that no point of A moves more than max_step, and moves A: on SE(3)
+//      (free), or through joint velocities qdot = J+ t and forward kinematics (held).
+#include "cfverify/control/controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
+
+namespace cfverify::control {
+
+using contact::ContactFormation;
+using contact::ContactOptions;
+using contact::ElementaryContact;
+using contact::ElementRef;
+using contact::PrincipalContact;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+std::string_view MotionStatusName(MotionStatus status) {
+  switch (status) {
+    case MotionStatus::kSuccess:
+      return "success";
+    case MotionStatus::kPenetration:
+      return "penetration";
+    case MotionStatus::kLinkCollision:
+      return "link_collision";
+    case MotionStatus::kJointLimit:
+      return "joint_limit";
+    case MotionStatus::kSingularity:
+      return "singularity";
+    case MotionStatus::kUnwantedContact:
+      return "unwanted_contact";
+    case MotionStatus::kLostContact:
+      return "lost_contact";
+    case MotionStatus::kLocalMinimum:
+      return "local_minimum";
+    case MotionStatus::kStepBudget:
+      return "step_budget";
+    case MotionStatus::kGoalUnreachable:
+      return "goal_unreachable";
+    case MotionStatus::kInvalidStart:
+      return "invalid_start";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model
+
+robot::CollisionScene MakeHeldScene(const robot::RobotModel& robot,
+                                    const contact::ContactGeometry& a,
+                                    const contact::ContactGeometry& b, const Pose& X_tip_A,
+                                    const Pose& X_WB,
+                                    std::vector<robot::EnvironmentObject> others) {
+  robot::CollisionSceneSpec spec;
+  spec.environment.push_back({"B", robot::ObjectShape::Mesh(b.poly().mesh()), X_WB});
+  for (auto& o : others) spec.environment.push_back(std::move(o));
+  robot::HeldObject held;
+  held.name = "A";
+  held.shape = robot::ObjectShape::Mesh(a.poly().mesh());
+  held.X_tip_A = X_tip_A;
+  spec.held = std::move(held);
+  return robot::CollisionScene(robot, spec);
+}
+
+ControllerModel::ControllerModel(std::shared_ptr<const contact::ContactGeometry> a,
+                                 std::shared_ptr<const contact::ContactGeometry> b,
+                                 const Pose& X_WB, const ControllerParams& params)
+    : a_(std::move(a)), b_(std::move(b)), X_WB_(X_WB) {
+  Init(params);
+}
+
+ControllerModel::ControllerModel(std::shared_ptr<const contact::ContactGeometry> a,
+                                 std::shared_ptr<const contact::ContactGeometry> b,
+                                 const Pose& X_WB, HeldSetup held, const ControllerParams& params)
+    : a_(std::move(a)), b_(std::move(b)), X_WB_(X_WB), held_(std::move(held)) {
+  Init(params);
+}
+
+void ControllerModel::Init(const ControllerParams& params) {
+  if (!a_ || !b_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A and B are needed");
+  const auto& box = a_->poly().bounds_P();
+  p_AC_ = box.center();
+  for (int i = 0; i < 8; ++i) {
+    anchors_A_[i] = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i));
+  }
+  for (const auto& v : a_->poly().vertices()) {
+    max_radius_ = std::max(max_radius_, (v.p_P - p_AC_).norm());
+  }
+  ParamScales scales;
+  scales.default_tolerance = contact::DefaultTolerance(*a_, *b_);
+  scales.size_a = a_->poly().size();
+  if (held_) {
+    X_tip_C_ = held_->X_tip_A * Eigen::Translation3d(p_AC_);
+    // The longest lever of a joint axis about C at q = 0 (zero clamped into the limits).
+    const robot::RobotModel& r = held_->scene.robot();
+    robot::RobotWorkspace ws(r);
+    VectorXd q = VectorXd::Zero(r.num_joints());
+    for (int i = 0; i < r.num_joints(); ++i) {
+      q[i] = std::clamp(0.0, r.lower_limits()[i], r.upper_limits()[i]);
+    }
+    robot::Jacobian6Xd J(6, r.num_joints());
+    robot::ComputeJacobian(r, ws, q, X_tip_C_, &J);
+    for (int i = 0; i < r.num_joints(); ++i) {
+      scales.default_arm_length = std::max(scales.default_arm_length, J.col(i).head<3>().norm());
+    }
+  }
+  params_ = ResolveParams(params, scales);
+  max_step_ = params_.max_step_fraction * params_.contact_tolerance;
+  roles_ = MakeRoleTable(params_);
+}
+
+const robot::RobotModel& ControllerModel::robot() const { return scene().robot(); }
+
+const robot::CollisionScene& ControllerModel::scene() const {
+  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
+  return held_->scene;
+}
+
+const Pose& ControllerModel::X_tip_A() const {
+  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
+  return held_->X_tip_A;
+}
+
+const Pose& ControllerModel::X_tip_C() const {
+  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
+  return X_tip_C_;
+}
+
+Pose ControllerModel::PoseOfA(robot::RobotWorkspace& ws, const VectorXd& q) const {
+  return robot::ForwardKinematics(robot(), ws, q, X_tip_A());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tracked ECs
+
+TrackedEc TrackedEc::From(const ElementaryContact& ec, const Pose& X_WA, const Pose& X_WB) {
+  TrackedEc t;
+  t.type = ec.type;
+  t.a = ec.a;
+  t.b = ec.b;
+  t.p_A = X_WA.inverse() * ec.p_A_W;
+  t.p_B = X_WB.inverse() * ec.p_B_W;
+  // A face-vertex normal is A's face normal: it turns with A. The others belong to B (a face,
+  // or the edges' common normal, taken as fixed in B).
+  t.normal_in_a = ec.type == contact::EcType::kFaceVertex && !ec.degenerate;
+  t.nhat = (t.normal_in_a ? X_WA.linear() : X_WB.linear()).transpose() * ec.nhat_BA_W;
+  return t;
+}
+
+void TrackedEc::Evaluate(const Pose& X_WA, const Pose& X_WB, Vector3d* p_A_W, Vector3d* p_B_W,
+                         Vector3d* nhat_W, double* distance) const {
+  *nhat_W = (normal_in_a ? X_WA.linear() : X_WB.linear()) * nhat;
+  *p_A_W = X_WA * p_A;
+  *p_B_W = X_WB * p_B;
+  *distance = (*p_A_W - *p_B_W).dot(*nhat_W);
+  // B's vertex on A's face: the force acts where the vertex meets A's (moving) face plane.
+  if (type == contact::EcType::kFaceVertex) *p_A_W = *p_B_W + *distance * *nhat_W;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workspace
+
+ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
+  // The contact workspace grows its buffers on demand; sized here from the parts' element
+  // counts (n), the queries of a motion stay within them (cfverify_control_noalloc_test).
+  auto elements = [](const contact::ContactGeometry& g) {
+    return g.poly().vertices().size() + g.poly().edges().size() + g.poly().faces().size();
+  };
+  const size_t n = elements(m.a()) + elements(m.b());
+  contact::ContactWorkspace& c = contact_ws;
+  c.candidates.reserve(4 * n);
+  c.touching.reserve(2 * n);
+  c.touching_keys.reserve(2 * n);
+  for (auto* v : {&c.poly2d, &c.scratch2d, &c.clip_a, &c.clip_b}) v->reserve(64 + n);
+  c.cuts.reserve(64 + 2 * n);
+  c.intervals.reserve(64 + 2 * n);
+  c.removed.reserve(64 + 2 * n);
+  c.pieces.reserve(64 + 2 * n);
+  c.pierced.reserve(64 + 2 * n);
+  springs.reserve(256 + 2 * n);
+  unintended.reserve(256 + 2 * n);
+  contacts.ecs.reserve(64 + 2 * n);
+  contacts.cf.pcs.reserve(64 + n);
+  near.ecs.reserve(64 + 2 * n);
+  near.cf.pcs.reserve(64 + n);
+  if (m.held()) {
+    const int joints = m.robot().num_joints();
+    robot_ws = std::make_unique<robot::RobotWorkspace>(m.robot());
+    collision_ws = std::make_unique<robot::CollisionWorkspace>(m.scene());
+    J.resize(6, joints);
+    Js.resize(6, joints);
+    q_J.resize(joints);
+    tau.resize(joints);
+    k_tau.resize(joints);
+    qdot.resize(joints);
+  }
+}
+
+namespace {
+
+bool PairInClosure(const ControllerModel& m, ElementRef a, ElementRef b,
+                   const ContactFormation& cf) {
+  for (const PrincipalContact& pc : cf.pcs) {
+    if (m.a().InClosure(a, pc.a) && m.b().InClosure(b, pc.b)) return true;
+  }
+  return false;
+}
+
+bool Allowed(const ControllerModel& m, const MotionTask& task, ElementRef a, ElementRef b) {
+  return PairInClosure(m, a, b, task.constraining) || PairInClosure(m, a, b, task.allowed);
+}
+
+double MaxGoalDistance(const ControllerModel& m, const MotionTask& task, const Pose& X_WA) {
+  double d = 0.0;
+  for (const GoalPoint& g : task.goal_points) {
+    d = std::max(d, (X_WA * g.p_A - m.X_WB() * g.p_B).norm());
+  }
+  return d;
+}
+
+// The relaxation configuration's ECs: every required EC present, and the CF still target_cf.
+bool RequiredEcsPresent(const ControllerWorkspace& ws, const MotionTask& task) {
+  if (task.check_cf && !(ws.contacts.cf == task.target_cf)) return false;
+  for (const EcKey& key : task.required_ecs) {
+    bool found = false;
+    for (const ElementaryContact& ec : ws.contacts.ecs) {
+      if (ec.type == key.type && ec.a == key.a && ec.b == key.b) {
+        found = true;
+        break;
+      }
+    }
+    if (!found) return false;
+  }
+  return true;
+}
+
+bool EndReached(const ControllerModel& m, const ControllerWorkspace& ws, const MotionTask& task,
+                const Pose& X_WA) {
+  const auto& P = m.params();
+  switch (task.end) {
+    case MotionEnd::kGoalReached:
+      if (task.check_cf && !(ws.contacts.cf == task.target_cf)) return false;
+      return MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
+    case MotionEnd::kRelaxationConfiguration:
+      // Here, or where the attractor comes to rest (RunMotion's stall test).
+      return RequiredEcsPresent(ws, task) && MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
+    case MotionEnd::kCfReached: {
+      if (!(ws.contacts.cf == task.target_cf)) return false;
+      Vector3d pa, pb, n;
+      double x;
+      for (const TrackedEc& t : task.relaxation) {
+        t.Evaluate(X_WA, m.X_WB(), &pa, &pb, &n, &x);
+        if (x < P.break_distance) return false;
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+// J (and X_WC) at q, computed once per joint vector.
+void EnsureJacobian(const ControllerModel& m, ControllerWorkspace& ws, const VectorXd& q) {
+  if (ws.J_valid && ws.q_J == q) return;
+  ws.X_WC_J = robot::ForwardKinematicsAndJacobian(m.robot(), *ws.robot_ws, q, m.X_tip_C(), &ws.J);
+  ws.q_J = q;
+  ws.J_valid = true;
+}
+
+void RefreshUnintended(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                       const Pose& X_WA) {
+  const auto& P = m.params();
+  const double skin = P.unintended_refresh_steps * m.max_step();
+  contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),
+                          ContactOptions{P.influence_distance + skin, false}, ws.contact_ws,
+                          ws.near);
+  ws.unintended.clear();
+  for (const ElementaryContact& ec : ws.near.ecs) {
+    if (!Allowed(m, task, ec.a, ec.b)) ws.unintended.push_back(TrackedEc::From(ec, X_WA, m.X_WB()));
+  }
+  ws.steps_since_refresh = 0;
+}
+
+StepOutcome Fail(StepOutcome out, MotionStatus reason) {
+  out.status = StepStatus::kFailed;
+  out.reason = reason;
+  return out;
+}
+
+}  // namespace
+
+bool InClosure(const ControllerModel& model, ElementRef a, ElementRef b,
+               const PrincipalContact& pc) {
+  return model.a().InClosure(a, pc.a) && model.b().InClosure(b, pc.b);
+}
+
+void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                 MotionState& state) {
+  if (ws.model != &m) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "ControllerWorkspace: built for another ControllerModel");
+  }
+  if (m.held()) {
+    m.robot().CheckJointVector(state.q, "MotionState.q");
+    if (task.q_goal.size() != 0) m.robot().CheckJointVector(task.q_goal, "MotionTask.q_goal");
+    state.X_WA = m.PoseOfA(*ws.robot_ws, state.q);
+  } else if (task.q_goal.size() != 0 || state.q.size() != 0) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "MotionTask.q_goal / MotionState.q: expected none for a free A");
+  }
+  if (task.end == MotionEnd::kGoalReached && task.goal_points.empty()) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "MotionTask: expected goal points for the end condition kGoalReached");
+  }
+  if (!state.twist.allFinite()) {
+    throw Error(ErrorCode::kInvalidArgument, "MotionState.twist: expected finite values");
+  }
+  ws.J_valid = false;
+  // Warm-up queries size the contact buffers; the first step refreshes the neighbour list.
+  const auto& P = m.params();
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
+                          ContactOptions{P.contact_tolerance, false}, ws.contact_ws, ws.contacts);
+  RefreshUnintended(m, ws, task, state.X_WA);
+  ws.steps_since_refresh = P.unintended_refresh_steps;
+  if (ws.springs.capacity() <
+      64 + 2 * ws.near.ecs.size() + task.goal_points.size() + task.relaxation.size()) {
+    ws.springs.reserve(64 + 4 * ws.near.ecs.size() + task.goal_points.size() +
+                       task.relaxation.size());
+  }
+  if (m.held()) {
+    EnsureJacobian(m, ws, state.q);
+    if (P.check_link_collisions) robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q);
+  }
+}
+
+namespace {
+
+// Kinematic terms of a held A at q: J (cached), the scaled Jacobian Js = S J with
+// S = diag(I3 / arm_length, I3), its smallest singular value, and the damped inverse
+// Minv = (Js Js^T + lambda^2 I)^-1 of damped least squares.
+void RobotTerms(const ControllerModel& m, ControllerWorkspace& ws, const VectorXd& q,
+                double* sigma_min, Matrix6d* Minv) {
+  const ControllerParams& P = m.params();
+  EnsureJacobian(m, ws, q);
+  ws.Js = ws.J;
+  ws.Js.topRows<3>() *= 1.0 / P.arm_length;
+  Matrix6d JJt = ws.Js.lazyProduct(ws.Js.transpose());
+  ws.eigen.compute(JJt, Eigen::EigenvaluesOnly);
+  *sigma_min = std::sqrt(std::max(0.0, ws.eigen.eigenvalues()[0]));
+  // lambda grows from 0 at dls_threshold to dls_max_damping at a singular value of 0.
+  double lambda2 = 0.0;
+  if (*sigma_min < P.dls_threshold) {
+    const double r = *sigma_min / P.dls_threshold;
+    lambda2 = (1.0 - r * r) * P.dls_max_damping * P.dls_max_damping;
+  }
+  JJt.diagonal().array() += lambda2;
+  ws.dls.compute(JJt);
+  *Minv = ws.dls.solve(Matrix6d::Identity());
+}
+
+// Builds the springs of the state (ws.contacts must hold its contact query) and sums their
+// wrench and stiffness into ws.wrench and ws.stiffness, with the joint torsion springs (held A)
+// and the command's random force. Returns whether a joint-limit spring acted.
+bool BuildWrench(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                 const StepCommand& command, const MotionState& state, const Matrix6d& Minv) {
+  const ControllerParams& P = m.params();
+  const Pose& X_WB = m.X_WB();
+  const contact::ContactResult& cr = ws.contacts;
+  const Vector3d p_WC = state.X_WA * m.p_AC();
+  const auto& roles = m.roles();
+  auto role = [&](SpringRole r) -> const RoleSpec& { return roles[static_cast<int>(r)]; };
+  ws.springs.clear();
+  for (const ElementaryContact& ec : cr.ecs) {
+    if (PairInClosure(m, ec.a, ec.b, task.constraining)) {
+      ws.springs.push_back(MakeSpring(role(SpringRole::kConstraining), SpringRole::kConstraining,
+                                      ec.p_A_W, ec.p_B_W, ec.nhat_BA_W));
+    }
+  }
+  Vector3d pa, pb, nn;
+  double x;
+  for (const TrackedEc& t : task.relaxation) {
+    t.Evaluate(state.X_WA, X_WB, &pa, &pb, &nn, &x);
+    ws.springs.push_back(
+        MakeSpring(role(SpringRole::kRelaxation), SpringRole::kRelaxation, pa, pb, nn));
+  }
+  if (task.avoid_unintended) {
+    if (ws.steps_since_refresh >= P.unintended_refresh_steps) {
+      RefreshUnintended(m, ws, task, state.X_WA);
+    }
+    ++ws.steps_since_refresh;
+    for (const TrackedEc& t : ws.unintended) {
+      t.Evaluate(state.X_WA, X_WB, &pa, &pb, &nn, &x);
+      if (x < P.influence_distance) {
+        ws.springs.push_back(
+            MakeSpring(role(SpringRole::kUnintended), SpringRole::kUnintended, pa, pb, nn));
+      }
+    }
+  }
+  Vector6d w = Vector6d::Zero();
+  Matrix6d K = Matrix6d::Zero();
+  for (const Spring& s : ws.springs) AccumulateSpring(s, p_WC, &w, &K);
+
+  // The goal attractor (goal points and goal joint springs), saturated as a whole at
+  // goal_force (and goal_force * radius_of_gyration for its torque).
+  Vector6d w_goal = Vector6d::Zero();
+  Matrix6d K_goal = Matrix6d::Zero();
+  const bool attract = command.attractor_on;
+  if (attract && task.goal_point_springs) {
+    for (const GoalPoint& g : task.goal_points) {
+      ws.springs.push_back(MakeSpring(role(SpringRole::kGoal), SpringRole::kGoal,
+                                      state.X_WA * g.p_A, X_WB * g.p_B, Vector3d::UnitZ()));
+      AccumulateSpring(ws.springs.back(), p_WC, &w_goal, &K_goal);
+    }
+  }
+  bool limit_active = false;
+  if (m.held()) {
+    // Torsion springs at the joints: away from near limits, toward goal values. A joint torque
+    // vector tau acts on A as the wrench J+^T tau = S Minv Js tau, and joint stiffnesses K_q as
+    // J+^T K_q J+ = S Minv (Js K_q Js^T) Minv S.
+    const int n = m.robot().num_joints();
+    const double inv_arm = 1.0 / P.arm_length;
+    const VectorXd& q = state.q;
+    const auto& lo = m.robot().lower_limits();
+    const auto& hi = m.robot().upper_limits();
+    ws.tau.setZero();
+    ws.k_tau.setZero();
+    for (int i = 0; i < n; ++i) {
+      const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];
+      if (d_lo < P.joint_limit_margin) {
+        ws.tau[i] += P.joint_limit_stiffness * (P.joint_limit_margin - d_lo);
+        ws.k_tau[i] += P.joint_limit_stiffness;
+        limit_active = true;
+      }
+      if (d_hi < P.joint_limit_margin) {
+        ws.tau[i] -= P.joint_limit_stiffness * (P.joint_limit_margin - d_hi);
+        ws.k_tau[i] += P.joint_limit_stiffness;
+        limit_active = true;
+      }
+    }
+    auto add_joint_springs = [&](Vector6d* wr, Matrix6d* Kr) {
+      const Vector6d js_tau = ws.Js * ws.tau;
+      Vector6d wq = Minv * js_tau;
+      wq.head<3>() *= inv_arm;
+      *wr += wq;
+      Matrix6d B = Matrix6d::Zero();
+      for (int i = 0; i < n; ++i) {
+        if (ws.k_tau[i] != 0.0) {
+          B.noalias() += ws.k_tau[i] * ws.Js.col(i) * ws.Js.col(i).transpose();
+        }
+      }
+      Matrix6d Kq = Minv * B * Minv;
+      Kq.topRows<3>() *= inv_arm;
+      Kq.leftCols<3>() *= inv_arm;
+      *Kr += Kq;
+    };
+    if (limit_active) add_joint_springs(&w, &K);
+    if (attract && task.q_goal.size() == n) {
+      ws.tau = P.joint_goal_stiffness * (task.q_goal - q);
+      ws.k_tau.setConstant(P.joint_goal_stiffness);
+      add_joint_springs(&w_goal, &K_goal);
+    }
+  }
+  const double f_goal = w_goal.head<3>().norm(), t_goal = w_goal.tail<3>().norm();
+  double scale = 1.0;
+  if (f_goal > P.goal_force) scale = P.goal_force / f_goal;
+  if (t_goal * scale > P.goal_force * P.radius_of_gyration) {
+    scale = P.goal_force * P.radius_of_gyration / t_goal;
+  }
+  w += scale * w_goal;
+  K += scale * K_goal;
+  w.head<3>() += command.random_force_W;
+  ws.wrench = w;
+  ws.stiffness = K;
+  return limit_active;
+}
+
+}  // namespace
+
+void EvaluateSprings(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                     const StepCommand& command, const MotionState& state) {
+  double sigma_min = 0.0;
+  Matrix6d Minv = Matrix6d::Zero();
+  if (m.held()) RobotTerms(m, ws, state.q, &sigma_min, &Minv);
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
+                          ContactOptions{m.params().contact_tolerance, false}, ws.contact_ws,
+                          ws.contacts);
+  BuildWrench(m, ws, task, command, state, Minv);
+}
+
+StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                 const StepCommand& command, MotionState& state) {
+  const ControllerParams& P = m.params();
+  StepOutcome out;
+  const bool held = m.held();
+  Matrix6d Minv = Matrix6d::Zero();
+
+  // 1. Checks of the state. Robot first: the contact query is the most expensive part.
+  if (held) {
+    const VectorXd& q = state.q;
+    const auto& lo = m.robot().lower_limits();
+    const auto& hi = m.robot().upper_limits();
+    for (int i = 0; i < m.robot().num_joints(); ++i) {
+      if (q[i] < lo[i] || q[i] > hi[i]) {
+        out.joint = i;
+        return Fail(out, MotionStatus::kJointLimit);
+      }
+    }
+    RobotTerms(m, ws, q, &out.sigma_min, &Minv);
+    if (out.sigma_min < P.singular_value_min) return Fail(out, MotionStatus::kSingularity);
+    if (P.check_link_collisions) {
+      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, q)) {
+        out.collision = *hit;
+        return Fail(out, MotionStatus::kLinkCollision);
+      }
+    }
+  }
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
+                          ContactOptions{P.contact_tolerance, false}, ws.contact_ws, ws.contacts);
+  const contact::ContactResult& cr = ws.contacts;
+  if (cr.penetrating) {
+    out.depth = cr.depth;
+    return Fail(out, MotionStatus::kPenetration);
+  }
+  for (const PrincipalContact& pc : cr.cf.pcs) {
+    if (!Allowed(m, task, pc.a, pc.b)) {
+      out.pc = pc;
+      return Fail(out, MotionStatus::kUnwantedContact);
+    }
+  }
+  for (const PrincipalContact& pc : task.constraining.pcs) {
+    bool kept = false;
+    for (const ElementaryContact& ec : cr.ecs) {
+      if (InClosure(m, ec.a, ec.b, pc)) {
+        kept = true;
+        break;
+      }
+    }
+    if (!kept) {
+      out.pc = pc;
+      return Fail(out, MotionStatus::kLostContact);
+    }
+  }
+
+  // 2. The end condition.
+  if (EndReached(m, ws, task, state.X_WA)) {
+    out.status = StepStatus::kDone;
+    return out;
+  }
+
+  // 3. Springs, wrench and stiffness.
+  out.limit_spring_active = BuildWrench(m, ws, task, command, state, Minv);
+
+  // 4. Linearly implicit Euler: (M + h D + h^2 K) t+ = M t + h w.
+  const double h = P.time_step;
+  const double inertia = P.mass * P.radius_of_gyration * P.radius_of_gyration;
+  Vector6d mdiag, ddiag;
+  mdiag << P.mass, P.mass, P.mass, inertia, inertia, inertia;
+  ddiag << P.linear_damping, P.linear_damping, P.linear_damping, P.angular_damping,
+      P.angular_damping, P.angular_damping;
+  Matrix6d A = h * h * ws.stiffness;
+  A.diagonal() += mdiag + h * ddiag;
+  ws.dynamics.compute(A);
+  Vector6d t_next = ws.dynamics.solve(mdiag.cwiseProduct(state.twist) + h * ws.wrench);
+
+  // 5. Move A, by at most max_step for any of its points: |v_C| + |w| max_radius bounds the
+  // speed of every point of A.
+  auto largest_step = [&](const Vector6d& t) {
+    return h * (t.head<3>().norm() + t.tail<3>().norm() * m.max_radius());
+  };
+  if (held) {
+    // qdot = J+ t = Js^T Minv S t; the realised twist is J qdot.
+    Vector6d st = t_next;
+    st.head<3>() *= 1.0 / P.arm_length;
+    const Vector6d y = Minv * st;
+    ws.qdot.noalias() = ws.Js.transpose() * y;
+    const Vector6d t_real = ws.J * ws.qdot;
+    const double d = largest_step(t_real);
+    const double s = d > m.max_step() ? m.max_step() / d : 1.0;
+    out.displacement = s * d;
+    state.q += (s * h) * ws.qdot;
+    state.twist = s * t_real;
+    EnsureJacobian(m, ws, state.q);
+    state.X_WA = ws.X_WC_J * Eigen::Translation3d(-m.p_AC());
+  } else {
+    const double d = largest_step(t_next);
+    const double s = d > m.max_step() ? m.max_step() / d : 1.0;
+    out.displacement = s * d;
+    t_next *= s;
+    state.twist = t_next;
+    // SO(3) x R^3 with C as the reference point: C moves by h v, A turns by exp(h w) about C.
+    const Vector3d p_WC = state.X_WA * m.p_AC();
+    const Vector3d dtheta = h * t_next.tail<3>();
+    const double angle = dtheta.norm();
+    Eigen::Quaterniond R(state.X_WA.linear());
+    if (angle > 0.0) R = Eigen::Quaterniond(Eigen::AngleAxisd(angle, dtheta / angle)) * R;
+    R.normalize();
+    state.X_WA.linear() = R.toRotationMatrix();
+    state.X_WA.translation() = p_WC + h * t_next.head<3>() - state.X_WA.linear() * m.p_AC();
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Whole motions
+
+namespace {
+
+// Uniform in [0, 1) from the generator's top 53 bits: the same on every platform.
+double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+Vector3d RandomUnitVector(std::mt19937_64& rng) {
+  const double z = 2.0 * Uniform(rng) - 1.0;
+  const double phi = 2.0 * std::numbers::pi * Uniform(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+// A random direction orthogonal to the constraining springs' normals (so that the random force
+// moves A along its CF instead of pressing into it); unconstrained when they span everything.
+Vector3d RandomEscapeDirection(const ControllerWorkspace& ws, std::mt19937_64& rng) {
+  Vector3d basis[3];
+  int nb = 0;
+  for (const Spring& s : ws.springs) {
+    if (s.role != SpringRole::kConstraining || nb == 3) continue;
+    Vector3d v = s.nhat_BA_W;
+    for (int i = 0; i < nb; ++i) v -= v.dot(basis[i]) * basis[i];
+    if (v.norm() > 1e-6) basis[nb++] = v.normalized();
+  }
+  Vector3d u = RandomUnitVector(rng);
+  if (nb == 3) return u;
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    Vector3d v = u;
+    for (int i = 0; i < nb; ++i) v -= v.dot(basis[i]) * basis[i];
+    if (v.norm() > 0.1) return v.normalized();
+    u = RandomUnitVector(rng);
+  }
+  return u;
+}
+
+double MaxAnchorDisplacement(const ControllerModel& m, const Pose& X0, const Pose& X1) {
+  double d = 0.0;
+  for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X1 * p - X0 * p).norm());
+  return d;
+}
+
+std::string PcString(const PrincipalContact& pc) {
+  ContactFormation cf;
+  cf.pcs.push_back(pc);
+  return cf.ToString();
+}
+
+std::string FailureMessage(const ControllerModel& m, const MotionTask& task,
+                           const MotionState& state, const StepOutcome& o) {
+  const auto& P = m.params();
+  switch (o.reason) {
+    case MotionStatus::kPenetration:
+      return StrCat("A penetrates B by ", o.depth, " m (contact tolerance ", P.contact_tolerance,
+                    " m)");
+    case MotionStatus::kLinkCollision:
+      return StrCat("link collision: '", o.collision.first_name, "' with '",
+                    o.collision.second_name, "'");
+    case MotionStatus::kJointLimit: {
+      const auto& r = m.robot();
+      return StrCat("joint ", o.joint + 1, " (", r.joints()[o.joint].name, ") at ",
+                    state.q[o.joint], " is beyond its limits [", r.lower_limits()[o.joint], ", ",
+                    r.upper_limits()[o.joint], "]");
+    }
+    case MotionStatus::kSingularity:
+      return StrCat("singular arm: smallest singular value of the scaled Jacobian ", o.sigma_min,
+                    " < ", P.singular_value_min);
+    case MotionStatus::kUnwantedContact: {
+      ContactFormation allowed = task.constraining;
+      for (const auto& pc : task.allowed.pcs) allowed.pcs.push_back(pc);
+      return StrCat("unwanted contact ", PcString(o.pc), " (allowed: the closure of ",
+                    allowed.ToString(), ")");
+    }
+    case MotionStatus::kLostContact:
+      return StrCat("lost the contact ", PcString(o.pc), " that the motion must keep");
+    default:
+      return std::string(MotionStatusName(o.reason));
+  }
+}
+
+}  // namespace
+
+MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                       MotionState& state, std::mt19937_64& rng,
+                       std::vector<TrajectoryPoint>* trajectory) {
+  const ControllerParams& P = m.params();
+  BeginMotion(m, ws, task, state);
+  const int max_steps = task.max_steps > 0 ? task.max_steps : P.max_steps;
+  MotionResult result;
+  enum class Escape { kNone, kRelease, kPush } escape = Escape::kNone;
+  int escape_left = 0;
+  StepCommand command;
+  Pose window_start = state.X_WA;
+  int window_steps = 0;
+  const double stall_distance = P.stall_fraction * P.stall_window_steps * m.max_step();
+
+  auto finish = [&](MotionStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    result.final_cf = ws.contacts.cf;
+    return result;
+  };
+
+  for (;;) {
+    command.attractor_on = escape == Escape::kNone;
+    if (escape != Escape::kPush) command.random_force_W.setZero();
+    TrajectoryPoint point;
+    if (trajectory) {
+      point.phase = task.phase;
+      point.X_WA = state.X_WA;
+      point.q = state.q;
+    }
+    const StepOutcome o = Step(m, ws, task, command, state);
+    if (trajectory) {
+      point.cf = ws.contacts.cf;
+      trajectory->push_back(std::move(point));
+    }
+    if (o.status == StepStatus::kDone) return finish(MotionStatus::kSuccess, "");
+    if (o.status == StepStatus::kFailed) {
+      return finish(o.reason, FailureMessage(m, task, state, o));
+    }
+    ++result.steps;
+    if (result.steps >= max_steps) {
+      return finish(MotionStatus::kStepBudget,
+                    StrCat("step budget of ", max_steps, " steps used; the goal is ",
+                           MaxGoalDistance(m, task, state.X_WA), " m away"));
+    }
+
+    if (escape != Escape::kNone) {
+      if (--escape_left > 0) continue;
+      if (escape == Escape::kRelease) {
+        // Then a random force for a random interval.
+        escape = Escape::kPush;
+        command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
+        const double distance =
+            P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
+        escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
+        continue;
+      }
+      escape = Escape::kNone;  // attractor on again
+      window_start = state.X_WA;
+      window_steps = 0;
+      continue;
+    }
+
+    if (++window_steps < P.stall_window_steps) continue;
+    const double moved = MaxAnchorDisplacement(m, window_start, state.X_WA);
+    window_start = state.X_WA;
+    window_steps = 0;
+    if (moved >= stall_distance) continue;
+    // At rest. A relaxation configuration may be a resting place short of the goal points
+    // (the CF does not let them meet): it only needs CF_j's ECs.
+    if (task.end == MotionEnd::kRelaxationConfiguration && escape == Escape::kNone &&
+        RequiredEcsPresent(ws, task)) {
+      return finish(MotionStatus::kSuccess, "");
+    }
+    // A local minimum: A stopped short of its goal.
+    if (task.escapes && result.escapes < P.max_escape_attempts) {
+      ++result.escapes;
+      escape = Escape::kRelease;
+      escape_left = P.escape_release_steps;
+      if (escape_left == 0) {
+        escape = Escape::kPush;
+        command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
+        const double distance =
+            P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
+        escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
+      }
+      continue;
+    }
+    if (o.limit_spring_active) {
+      int joint = 0;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < m.robot().num_joints(); ++i) {
+        const double d = std::min(state.q[i] - m.robot().lower_limits()[i],
+                                  m.robot().upper_limits()[i] - state.q[i]);
+        if (d < nearest) nearest = d, joint = i;
+      }
+      return finish(MotionStatus::kJointLimit,
+                    StrCat("stalled against the limit of joint ", joint + 1, " (",
+                           m.robot().joints()[joint].name, ") at ", state.q[joint], ", ", nearest,
+                           " from its limit, after ", result.escapes, " escape attempts"));
+    }
+    return finish(MotionStatus::kLocalMinimum,
+                  StrCat("A stopped ", MaxGoalDistance(m, task, state.X_WA),
+                         " m short of its goal (moved ", moved, " m in ", P.stall_window_steps,
+                         " steps) after ", result.escapes, " escape attempts"));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Task helpers
+
+std::vector<GoalPoint> GoalEcPoints(const ControllerModel& m, const Pose& X_WA_goal,
+                                    ContactFormation* cf_at_goal) {
+  contact::ContactResult r = contact::DetectContacts(
+      m.a(), m.b(), X_WA_goal, m.X_WB(), ContactOptions{m.params().contact_tolerance, false});
+  std::vector<GoalPoint> points;
+  const Pose X_AW = X_WA_goal.inverse(), X_BW = m.X_WB().inverse();
+  for (const ElementaryContact& ec : r.ecs) points.push_back({X_AW * ec.p_A_W, X_BW * ec.p_B_W});
+  if (cf_at_goal) *cf_at_goal = r.cf;
+  return points;
+}
+
+std::vector<GoalPoint> PoseGoalPoints(const ControllerModel& m, const Pose& X_WA_goal) {
+  std::vector<GoalPoint> points;
+  const Pose X_BA = m.X_WB().inverse() * X_WA_goal;
+  for (const Vector3d& p : m.anchors_A()) points.push_back({p, X_BA * p});
+  return points;
+}
+
+}  // namespace cfverify::control

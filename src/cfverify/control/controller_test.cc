@@ -1,0 +1,215 @@
+#include "cfverify/control/controller.h"
+
+#include <cmath>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cfverify/common/error.h"
+#include "cfverify/control/test_util.h"
+
+namespace cfverify::control {
+namespace {
+
+using contact::ContactFormation;
+using Eigen::AngleAxisd;
+using Eigen::Vector3d;
+using testing::At;
+using testing::BoxPart;
+
+// Largest distance between the corners of A at two poses.
+double PoseDistance(const ControllerModel& m, const Pose& X0, const Pose& X1) {
+  double d = 0.0;
+  for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X0 * p - X1 * p).norm());
+  return d;
+}
+
+// ---- A free cube slides on a table ----
+
+class FreeCubeOnTable : public ::testing::Test {
+ protected:
+  std::shared_ptr<const contact::ContactGeometry> cube_ = BoxPart(Vector3d::Constant(0.1));
+  std::shared_ptr<const contact::ContactGeometry> table_ = BoxPart(Vector3d(1.0, 1.0, 0.1));
+  ControllerModel model_{cube_, table_, Pose::Identity()};
+};
+
+TEST_F(FreeCubeOnTable, SlidesToGoalKeepingFaceFaceEveryStep) {
+  const Pose start = At({-0.01, 0.0, 0.1});
+  const Pose goal = At({0.012, 0.008, 0.1}, AngleAxisd(0.05, Vector3d::UnitZ()).toRotationMatrix());
+  ContactFormation cf_start, cf_goal;
+  MotionTask task;
+  task.goal_points = GoalEcPoints(model_, goal, &cf_goal);
+  GoalEcPoints(model_, start, &cf_start);
+  ASSERT_EQ(cf_start.pcs.size(), 1u);
+  ASSERT_EQ(cf_start.pcs[0].type, contact::PcType::kFaceFace);
+  ASSERT_EQ(cf_goal, cf_start);            // the same faces touch at the goal
+  ASSERT_EQ(task.goal_points.size(), 4u);  // the four bottom corners: they fix the pose
+  task.constraining = cf_start;
+  MotionState state;
+  state.X_WA = start;
+  ControllerWorkspace ws(model_);
+  std::mt19937_64 rng(1);
+  std::vector<TrajectoryPoint> trajectory;
+  const MotionResult r = RunMotion(model_, ws, task, state, rng, &trajectory);
+  ASSERT_TRUE(r.ok()) << MotionStatusName(r.status) << ": " << r.message;
+  EXPECT_EQ(r.escapes, 0);
+  ASSERT_EQ(trajectory.size(), static_cast<size_t>(r.steps) + 1);
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    ASSERT_EQ(trajectory[i].cf, cf_start) << "step " << i << ": " << trajectory[i].cf.ToString();
+  }
+  // Every goal point within the goal tolerance: the pose is the goal's to that accuracy.
+  EXPECT_LT(PoseDistance(model_, state.X_WA, goal), 2 * model_.params().goal_tolerance);
+  // The step limit held: no corner moved more than max_step between recorded states (the
+  // anchors are A's bounding-box corners, i.e. its vertices).
+  double largest = 0.0;
+  for (size_t i = 1; i < trajectory.size(); ++i) {
+    largest = std::max(largest, PoseDistance(model_, trajectory[i - 1].X_WA, trajectory[i].X_WA));
+  }
+  EXPECT_LE(largest, model_.max_step() * (1 + 1e-6));
+  EXPECT_GT(largest, 0.5 * model_.max_step());  // and it did move at speed
+}
+
+TEST_F(FreeCubeOnTable, GoalSpringsCannotPullTheCubeOffTheTable) {
+  // A goal above the table: the saturated goal springs pull A up, but the constraining
+  // springs are 1000 times stiffer: A stays on the table and stalls short of the goal.
+  const Pose start = At({0.0, 0.0, 0.1});
+  ContactFormation cf;
+  GoalEcPoints(model_, start, &cf);
+  MotionTask task;
+  task.constraining = cf;
+  task.goal_points = PoseGoalPoints(model_, At({0.0, 0.0, 0.1 + 0.5}));
+  task.escapes = false;
+  MotionState state;
+  state.X_WA = start;
+  ControllerWorkspace ws(model_);
+  std::mt19937_64 rng(1);
+  const MotionResult r = RunMotion(model_, ws, task, state, rng);
+  // The goal force (1 N) against 4 constraining springs of 100 f / tol: A rises by
+  // 1 / (4 * 100 / tol) = tol / 400 and stops.
+  EXPECT_EQ(r.status, MotionStatus::kLocalMinimum) << r.message;
+  EXPECT_LT(state.X_WA.translation().z() - 0.1, model_.params().contact_tolerance / 100);
+}
+
+TEST_F(FreeCubeOnTable, StepBudgetIsReported) {
+  const Pose start = At({0.0, 0.0, 0.1});
+  ContactFormation cf;
+  MotionTask task;
+  task.goal_points = GoalEcPoints(model_, At({0.05, 0.0, 0.1}), &cf);
+  task.constraining = cf;
+  task.max_steps = 50;
+  MotionState state;
+  state.X_WA = start;
+  ControllerWorkspace ws(model_);
+  std::mt19937_64 rng(1);
+  const MotionResult r = RunMotion(model_, ws, task, state, rng);
+  EXPECT_EQ(r.status, MotionStatus::kStepBudget);
+  EXPECT_EQ(r.steps, 50);
+  EXPECT_THAT(r.message, ::testing::HasSubstr("step budget of 50 steps"));
+}
+
+TEST_F(FreeCubeOnTable, RejectsTasksThatDoNotFit) {
+  MotionTask task;  // kGoalReached without goal points
+  MotionState state;
+  state.X_WA = At({0.0, 0.0, 0.1});
+  ControllerWorkspace ws(model_);
+  EXPECT_THAT([&] { BeginMotion(model_, ws, task, state); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("expected goal points")));
+  task.goal_points = PoseGoalPoints(model_, state.X_WA);
+  task.q_goal = Eigen::VectorXd::Zero(6);
+  EXPECT_THAT([&] { BeginMotion(model_, ws, task, state); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("expected none for a free A")));
+}
+
+// ---- A trap: a goal behind a post ----
+//
+// A 20 mm cube slides on a floor toward a goal 60 mm ahead, behind a post 4 mm wide standing
+// between them. The straight pull presses the cube's front face flat against the post's
+// front face: all the contact normals point straight back, so nothing turns the cube aside and
+// it stalls in the influence zone (a local minimum). The cube must move sideways by more than
+// 2 + 10 mm to pass, which the random escape forces do sooner or later.
+class PostTrap : public ::testing::Test {
+ protected:
+  static ControllerParams Params(int escapes) {
+    ControllerParams p;
+    p.contact_tolerance = 5e-5;  // 0.25 % of the cube, so the test takes few steps
+    p.max_escape_attempts = escapes;
+    return p;
+  }
+  std::shared_ptr<const contact::ContactGeometry> cube_ = BoxPart(Vector3d::Constant(0.02));
+  std::shared_ptr<const contact::ContactGeometry> floor_ = testing::Part(testing::MakeBlockOnSlab(
+      {-0.1, -0.1, -0.02}, {0.15, 0.1, 0.0}, {0.02, -0.002, 0.0}, {0.024, 0.002, 0.012}));
+  const Pose start_ = At({-0.01, 0.0, 0.01});
+  const Pose goal_ = At({0.05, 0.0, 0.01});
+
+  MotionResult Run(const ControllerModel& model, std::uint64_t seed,
+                   std::vector<TrajectoryPoint>* trajectory, MotionState* end = nullptr) {
+    ContactFormation cf;
+    MotionTask task;
+    task.goal_points = GoalEcPoints(model, goal_, &cf);
+    task.constraining = cf;
+    EXPECT_EQ(task.goal_points.size(), 4u);
+    MotionState state;
+    state.X_WA = start_;
+    ControllerWorkspace ws(model);
+    std::mt19937_64 rng(seed);
+    MotionResult r = RunMotion(model, ws, task, state, rng, trajectory);
+    if (end) *end = state;
+    return r;
+  }
+};
+
+TEST_F(PostTrap, WithoutEscapesTheMotionStallsInALocalMinimum) {
+  const ControllerModel model(cube_, floor_, Pose::Identity(), Params(0));
+  MotionState end;
+  const MotionResult r = Run(model, 1, nullptr, &end);
+  EXPECT_EQ(r.status, MotionStatus::kLocalMinimum) << r.message;
+  EXPECT_EQ(r.escapes, 0);
+  // Stalled in front of the post: the cube's front face (x + 10 mm) within the influence
+  // distance of the post's face at x = 20 mm, not touching it.
+  const double front = end.X_WA.translation().x() + 0.01;
+  EXPECT_LT(front, 0.02 - model.params().contact_tolerance);
+  EXPECT_GT(front, 0.02 - model.params().influence_distance);
+  EXPECT_NEAR(end.X_WA.translation().y(), 0.0, 1e-9);
+}
+
+TEST_F(PostTrap, EscapesGetTheCubeAroundThePost) {
+  const ControllerModel model(cube_, floor_, Pose::Identity(), Params(30));
+  std::vector<TrajectoryPoint> trajectory;
+  MotionState end;
+  const MotionResult r = Run(model, 7, &trajectory, &end);
+  ASSERT_TRUE(r.ok()) << MotionStatusName(r.status) << ": " << r.message;
+  EXPECT_GE(r.escapes, 1);
+  EXPECT_LT(PoseDistance(model, end.X_WA, goal_), 2 * model.params().goal_tolerance);
+  // It went around: at some step the cube was entirely beside the post (|y| > 2 + 10 mm).
+  double widest = 0.0;
+  for (const auto& p : trajectory) widest = std::max(widest, std::abs(p.X_WA.translation().y()));
+  EXPECT_GT(widest, 0.012);
+  // And the face-face contact with the floor held throughout.
+  for (const auto& p : trajectory) ASSERT_EQ(p.cf, trajectory.front().cf);
+}
+
+TEST_F(PostTrap, SameSeedGivesTheSameMotionBitForBit) {
+  const ControllerModel model(cube_, floor_, Pose::Identity(), Params(30));
+  std::vector<TrajectoryPoint> a, b, c;
+  const MotionResult ra = Run(model, 11, &a);
+  const MotionResult rb = Run(model, 11, &b);
+  const MotionResult rc = Run(model, 12, &c);
+  ASSERT_TRUE(ra.ok()) << ra.message;
+  ASSERT_GE(ra.escapes, 1);  // randomness was used
+  EXPECT_EQ(ra.steps, rb.steps);
+  EXPECT_EQ(ra.escapes, rb.escapes);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(a[i].X_WA.matrix() == b[i].X_WA.matrix()) << "step " << i;
+    ASSERT_EQ(a[i].cf, b[i].cf);
+  }
+  // Another seed takes another way around.
+  bool differs = a.size() != c.size();
+  for (size_t i = 0; !differs && i < a.size(); ++i)
+    differs = !(a[i].X_WA.matrix() == c[i].X_WA.matrix());
+  EXPECT_TRUE(differs);
+}
+
+}  // namespace
+}  // namespace cfverify::control

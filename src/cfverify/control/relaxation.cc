@@ -1,0 +1,233 @@
+#include "cfverify/control/relaxation.h"
+
+#include <nlohmann/json.hpp>
+
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
+#include "cfverify/contact/contact_json.h"
+#include "cfverify/robot/ik.h"
+
+namespace cfverify::control {
+
+using contact::ContactFormation;
+using contact::ContactOptions;
+using contact::ElementaryContact;
+using contact::PrincipalContact;
+using Eigen::VectorXd;
+
+void CheckLessConstrainedNeighbour(const ControllerModel& m, const ContactFormation& from,
+                                   const ContactFormation& to) {
+  if (from == to) {
+    throw Error(
+        ErrorCode::kInvalidArgument,
+        StrCat("relaxation: expected a CF_j other than CF_i, got ", to.ToString(), " twice"));
+  }
+  for (const PrincipalContact& pc : to.pcs) {
+    bool ok = false;
+    for (const PrincipalContact& parent : from.pcs) ok = ok || InClosure(m, pc.a, pc.b, parent);
+    if (!ok) {
+      ContactFormation one;
+      one.pcs.push_back(pc);
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("relaxation: expected CF_j to be a less constrained neighbour of CF_i ",
+                         from.ToString(), ", but its PC ", one.ToString(),
+                         " is neither a PC of CF_i nor one with an element replaced by a boundary "
+                         "element"));
+    }
+  }
+}
+
+namespace {
+
+RelaxationResult& Fail(RelaxationResult& r, int phase, MotionStatus status, std::string message) {
+  r.status = status;
+  r.failed_phase = phase;
+  r.message = std::move(message);
+  return r;
+}
+
+}  // namespace
+
+RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws,
+                               const RelaxationRequest& req, std::mt19937_64& rng) {
+  CheckLessConstrainedNeighbour(m, req.from, req.to);
+  const ControllerParams& P = m.params();
+  RelaxationResult res;
+  MotionState state;
+  std::optional<Pose> X_goal = req.X_WA_goal;
+
+  // The start C_i.
+  if (m.held()) {
+    m.robot().CheckJointVector(req.q_start, "RelaxationRequest.q_start");
+    state.q = req.q_start;
+    state.X_WA = m.PoseOfA(*ws.robot_ws, state.q);
+  } else {
+    state.X_WA = req.X_WA_start;
+  }
+  res.X_WA_final = state.X_WA;
+  res.q_final = state.q;
+  auto finish = [&](RelaxationResult& r) -> RelaxationResult& {
+    r.X_WA_final = state.X_WA;
+    r.q_final = state.q;
+    r.final_cf = ws.contacts.cf;
+    return r;
+  };
+  ws.contacts = contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
+                                        ContactOptions{P.contact_tolerance, false});
+  if (m.held()) {
+    if (!m.robot().IsWithinLimits(state.q)) {
+      return finish(Fail(res, 0, MotionStatus::kInvalidStart,
+                         "the start joint vector is beyond the joint limits"));
+    }
+    if (P.check_link_collisions) {
+      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q)) {
+        return finish(Fail(
+            res, 0, MotionStatus::kInvalidStart,
+            StrCat("the start collides: '", hit->first_name, "' with '", hit->second_name, "'")));
+      }
+    }
+  }
+  if (ws.contacts.penetrating || !(ws.contacts.cf == req.from)) {
+    return finish(
+        Fail(res, 0, MotionStatus::kInvalidStart,
+             StrCat("the start is not CF_i-compliant: expected ", req.from.ToString(), ", found ",
+                    ws.contacts.cf.ToString(), ws.contacts.penetrating ? " (penetrating)" : "")));
+  }
+
+  // The goal C_j.
+  VectorXd q_goal;
+  if (m.held()) {
+    if (req.q_goal.size() != 0) {
+      m.robot().CheckJointVector(req.q_goal, "RelaxationRequest.q_goal");
+      q_goal = req.q_goal;
+      X_goal = m.PoseOfA(*ws.robot_ws, q_goal);
+    } else if (X_goal) {
+      std::mt19937_64 ik_rng(0);  // the closed form ignores it; keeps `rng` for the motion
+      const robot::IkResult ik =
+          robot::SolveIkForFrame(m.robot(), *ws.robot_ws, *X_goal, m.X_tip_A(), ik_rng);
+      if (ik.solutions.empty()) {
+        return finish(Fail(res, 0, MotionStatus::kGoalUnreachable,
+                           StrCat("no inverse kinematics solution for the goal pose ",
+                                  FormatPose(*X_goal), ": ", robot::IkStatusName(ik.status))));
+      }
+      q_goal = ik.solutions[robot::NearestSolution(ik.solutions, state.q)];
+    }
+    res.q_goal = q_goal;
+  }
+  contact::ContactResult at_goal;
+  std::vector<GoalPoint> goal_ecs;
+  std::vector<EcKey> goal_keys;
+  if (X_goal) {
+    at_goal = contact::DetectContacts(m.a(), m.b(), *X_goal, m.X_WB(),
+                                      ContactOptions{P.contact_tolerance, false});
+    if (at_goal.penetrating || !(at_goal.cf == req.to)) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("relaxation: expected a CF_j-compliant goal configuration ",
+                         req.to.ToString(), ", found ", at_goal.cf.ToString(),
+                         at_goal.penetrating ? " (penetrating)" : "", " at ", FormatPose(*X_goal)));
+    }
+    const Pose X_AW = X_goal->inverse(), X_BW = m.X_WB().inverse();
+    for (const ElementaryContact& ec : at_goal.ecs) {
+      goal_ecs.push_back({X_AW * ec.p_A_W, X_BW * ec.p_B_W});
+      goal_keys.push_back({ec.type, ec.a, ec.b});
+    }
+  }
+
+  auto run = [&](const MotionTask& task, int phase) -> bool {
+    state.twist.setZero();
+    const MotionResult r = RunMotion(m, ws, task, state, rng, &res.trajectory);
+    res.steps[phase - 1] = r.steps;
+    res.escapes += r.escapes;
+    if (!r.ok()) {
+      Fail(res, phase, r.status, StrCat("phase ", phase, ": ", r.message));
+      return false;
+    }
+    return true;
+  };
+
+  // Phase 1: a CF_i-compliant motion to a relaxation configuration holding CF_j's ECs.
+  if (X_goal) {
+    MotionTask t1;
+    t1.phase = 1;
+    t1.constraining = req.from;
+    t1.goal_points = goal_ecs;
+    t1.end = MotionEnd::kRelaxationConfiguration;
+    t1.required_ecs = goal_keys;
+    t1.check_cf = true;
+    t1.target_cf = req.from;
+    if (!run(t1, 1)) return finish(res);
+  }
+
+  // Phase 2: the instantaneous relaxation. Every EC of C_i^r outside the closure of CF_j's PCs
+  // is broken; the others are kept by CF_j's constraining springs.
+  {
+    MotionTask t2;
+    t2.phase = 2;
+    t2.constraining = req.to;
+    t2.allowed = req.from;
+    t2.avoid_unintended = P.relaxation_avoids_unintended;
+    t2.end = MotionEnd::kCfReached;
+    t2.target_cf = req.to;
+    t2.max_steps = P.max_relaxation_steps;
+    t2.escapes = false;
+    contact::ContactResult here = contact::DetectContacts(
+        m.a(), m.b(), state.X_WA, m.X_WB(), ContactOptions{P.contact_tolerance, false});
+    for (const ElementaryContact& ec : here.ecs) {
+      bool kept = false;
+      for (const PrincipalContact& pc : req.to.pcs) kept = kept || InClosure(m, ec.a, ec.b, pc);
+      if (!kept) t2.relaxation.push_back(TrackedEc::From(ec, state.X_WA, m.X_WB()));
+    }
+    if (!run(t2, 2)) return finish(res);
+  }
+
+  // Phase 3: a CF_j-compliant motion to C_j.
+  if (X_goal) {
+    MotionTask t3;
+    t3.phase = 3;
+    t3.constraining = req.to;
+    t3.end = MotionEnd::kGoalReached;
+    t3.check_cf = true;
+    t3.target_cf = req.to;
+    if (m.held()) {
+      t3.goal_points = PoseGoalPoints(m, *X_goal);
+      t3.goal_point_springs = false;  // the joint attractors pull; the points test the end
+      t3.q_goal = q_goal;
+    } else {
+      t3.goal_points = goal_ecs;
+      for (const GoalPoint& g : PoseGoalPoints(m, *X_goal)) t3.goal_points.push_back(g);
+    }
+    if (!run(t3, 3)) return finish(res);
+  }
+  return finish(res);
+}
+
+nlohmann::json TrajectoryToJson(const std::vector<TrajectoryPoint>& trajectory) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const TrajectoryPoint& p : trajectory) {
+    nlohmann::json j = {{"phase", p.phase}, {"pose", PoseToJson(p.X_WA)}, {"cf", p.cf.ToString()}};
+    if (p.q.size() != 0) j["q"] = std::vector<double>(p.q.data(), p.q.data() + p.q.size());
+    points.push_back(std::move(j));
+  }
+  return points;
+}
+
+nlohmann::json RelaxationResultToJson(const RelaxationResult& r, bool with_trajectory) {
+  nlohmann::json j = {
+      {"status", MotionStatusName(r.status)},
+      {"ok", r.ok()},
+      {"failed_phase", r.failed_phase},
+      {"message", r.message},
+      {"steps", r.steps},
+      {"escapes", r.escapes},
+  };
+  nlohmann::json fin = {{"pose", PoseToJson(r.X_WA_final)},
+                        {"cf", contact::ContactFormationToJson(r.final_cf)}};
+  if (r.q_final.size() != 0) {
+    fin["q"] = std::vector<double>(r.q_final.data(), r.q_final.data() + r.q_final.size());
+  }
+  j["final"] = std::move(fin);
+  if (with_trajectory) j["trajectory"] = TrajectoryToJson(r.trajectory);
+  return j;
+}
+
+}  // namespace cfverify::control

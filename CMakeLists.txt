@@ -14,7 +14,7 @@ option(CFVERIFY_BUILD_BENCHMARKS "Build the benchmarks under bench/" ON)
 option(CFVERIFY_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(CFVERIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
-# Never -march=native: KDL's solvers crash on an Eigen alignment mismatch with the
+# Never a CPU-specific -march flag: KDL's solvers crash on an Eigen alignment mismatch with the
 # distribution's build (see docs/dependencies.md).
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12 warns -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug 105329, a

@@ -5,3 +5,8 @@ cfverify_add_library(common
 cfverify_add_test(cfverify_common_test
   SOURCES pose_test.cc
   DEPS cfverify::common)
+
+# Replaces malloc to count allocations: only for the no-allocation test executables, as an
+# object library so that its malloc is always linked in (common/malloc_counter.h).
+add_library(cfverify_malloc_counter OBJECT malloc_counter.cc)
+target_include_directories(cfverify_malloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/src)

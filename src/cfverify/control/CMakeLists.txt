@@ -11,5 +11,5 @@ cfverify_add_test(cfverify_control_test
 # Proves that a controller step allocates no memory, by counting every malloc of the process
 # (its own executable: it replaces malloc). Skipped under AddressSanitizer, which owns malloc.
 cfverify_add_test(cfverify_control_noalloc_test
-  SOURCES noalloc_test.cc
+  SOURCES noalloc_test.cc $<TARGET_OBJECTS:cfverify_malloc_counter>
   DEPS cfverify::control)

@@ -1,12 +1,9 @@
 // Proves that a controller step allocates no memory once BeginMotion has sized the workspace:
 // for a free A and for A held by the Kuka 361 (contact query, unintended-EC refreshes, FK and
-// Jacobian, eigenvalues, damped least squares, collision query, integration). This executable
-// replaces malloc & co. (glibc forwards to __libc_malloc & co.) and counts the calls made while
-// a flag is up, so allocations anywhere, Eigen, KDL and FCL included, are seen. Under
-// AddressSanitizer (which owns malloc) it is skipped.
+// Jacobian, eigenvalues, damped least squares, collision query, integration). Allocations are
+// counted by common/malloc_counter (Eigen, KDL and FCL included); under AddressSanitizer, which
+// owns malloc, the tests skip themselves.
 
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -16,77 +13,16 @@
 
 #include <gtest/gtest.h>
 
+#include "cfverify/common/malloc_counter.h"
+
 #include "cfverify/control/controller.h"
 #include "cfverify/control/test_cases.h"
 #include "cfverify/control/test_util.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define CFVERIFY_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define CFVERIFY_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef CFVERIFY_COUNT_MALLOC
-#define CFVERIFY_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#if CFVERIFY_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* p, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-void __libc_free(void* p);
-
-static void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-void* malloc(size_t size) {
-  Count();
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) {
-  Count();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, size_t size) {
-  Count();
-  return __libc_realloc(p, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  Count();
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) {
-  Count();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  Count();
-  *out = __libc_memalign(alignment, size);
-  return *out ? 0 : ENOMEM;
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
-
 namespace cfverify::control {
 namespace {
 
-template <typename F>
-long CountAllocations(F&& body) {
-  g_allocations = 0;
-  g_counting = true;
-  body();
-  g_counting = false;
-  return g_allocations.load();
-}
+using ::cfverify::testing::CountAllocations;
 
 std::vector<double>* g_escape = nullptr;  // keeps the compiler from eliding the allocation
 

@@ -15,5 +15,5 @@ cfverify_add_test(cfverify_robot_test
 # Proves that FK + Jacobian allocate nothing, by counting every malloc of the process (its own
 # executable: it replaces malloc). Skipped under AddressSanitizer, which owns malloc.
 cfverify_add_test(cfverify_robot_noalloc_test
-  SOURCES noalloc_test.cc
+  SOURCES noalloc_test.cc $<TARGET_OBJECTS:cfverify_malloc_counter>
   DEPS cfverify::robot)

@@ -710,6 +710,14 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
   enum class Escape { kNone, kRelease, kPush } escape = Escape::kNone;
   int escape_left = 0;
   StepCommand command;
+  // Escape, second part: a random force in a random direction for a random distance.
+  auto start_push = [&] {
+    escape = Escape::kPush;
+    command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
+    const double distance =
+        P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
+    escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
+  };
   Pose window_start = state.X_WA;
   int window_steps = 0;
   const double stall_distance = P.stall_fraction * P.stall_window_steps * m.max_step();
@@ -749,12 +757,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     if (escape != Escape::kNone) {
       if (--escape_left > 0) continue;
       if (escape == Escape::kRelease) {
-        // Then a random force for a random interval.
-        escape = Escape::kPush;
-        command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
-        const double distance =
-            P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
-        escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
+        start_push();  // then a random force for a random interval
         continue;
       }
       escape = Escape::kNone;  // attractor on again
@@ -779,13 +782,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
       ++result.escapes;
       escape = Escape::kRelease;
       escape_left = P.escape_release_steps;
-      if (escape_left == 0) {
-        escape = Escape::kPush;
-        command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
-        const double distance =
-            P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
-        escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
-      }
+      if (escape_left == 0) start_push();
       continue;
     }
     if (o.limit_spring_active) {

@@ -1,5 +1,7 @@
-add_executable(cfverify main.cc part_spec.cc cmd_mesh.cc cmd_contacts.cc cmd_demo.cc cmd_robot.cc)
-target_link_libraries(cfverify PRIVATE cfverify::robot cfverify::contact cfverify::io cfverify::geometry cfverify::common
+add_executable(cfverify main.cc part_spec.cc cmd_mesh.cc cmd_contacts.cc cmd_demo.cc cmd_robot.cc
+                        cmd_graph.cc cmd_generate.cc cmd_verify.cc)
+target_link_libraries(cfverify PRIVATE cfverify::verify cfverify::graph cfverify::scenario
+                                       cfverify::control cfverify::robot cfverify::contact cfverify::io cfverify::geometry cfverify::common
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(cfverify PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
 set_target_properties(cfverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

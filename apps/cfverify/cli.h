@@ -24,5 +24,8 @@ void RegisterMeshCommand(CLI::App& app, CliContext& ctx);
 void RegisterContactsCommand(CLI::App& app, CliContext& ctx);
 void RegisterDemoCommand(CLI::App& app, CliContext& ctx);
 void RegisterRobotCommands(CLI::App& app, CliContext& ctx);
+void RegisterGraphCommand(CLI::App& app, CliContext& ctx);     // graph
+void RegisterGenerateCommand(CLI::App& app, CliContext& ctx);  // generate
+void RegisterVerifyCommands(CLI::App& app, CliContext& ctx);   // verify, relax
 
 }  // namespace cfverify::cli

@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   cli::RegisterContactsCommand(app, ctx);
   cli::RegisterDemoCommand(app, ctx);
   cli::RegisterRobotCommands(app, ctx);
+  cli::RegisterGraphCommand(app, ctx);
+  cli::RegisterGenerateCommand(app, ctx);
+  cli::RegisterVerifyCommands(app, ctx);
 
   // --json is known before parsing, so that even usage errors come out as JSON.
   bool json = false;

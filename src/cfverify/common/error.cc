@@ -18,6 +18,10 @@ std::string_view ErrorCodeName(ErrorCode code) {
       return "invalid_mesh";
     case ErrorCode::kInvalidRobot:
       return "invalid_robot";
+    case ErrorCode::kInvalidScenario:
+      return "invalid_scenario";
+    case ErrorCode::kInvalidGraph:
+      return "invalid_graph";
     case ErrorCode::kIoError:
       return "io_error";
     case ErrorCode::kInternal:
@@ -42,6 +46,10 @@ int ErrorExitCode(ErrorCode code) {
       return 5;
     case ErrorCode::kInvalidRobot:
       return 6;
+    case ErrorCode::kInvalidScenario:
+      return 8;
+    case ErrorCode::kInvalidGraph:
+      return 9;
     case ErrorCode::kIoError:
       return 7;
     case ErrorCode::kInternal:

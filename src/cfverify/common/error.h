@@ -15,6 +15,8 @@ enum class ErrorCode {
   kEmptyMesh,        // a mesh without triangles
   kInvalidMesh,      // a mesh that is not a closed, oriented 2-manifold solid
   kInvalidRobot,     // a URDF that does not describe a usable chain
+  kInvalidScenario,  // a scenario file with an unknown key, a wrong type or a missing value
+  kInvalidGraph,     // a graph file whose nodes, CFs or arcs are inconsistent
   kIoError,          // an output could not be written
   kInternal,         // a broken invariant of cfverify itself: please report it
 };

@@ -71,8 +71,11 @@ robot::CollisionScene MakeHeldScene(const robot::RobotModel& robot,
                                     std::vector<robot::EnvironmentObject> others) {
   robot::CollisionSceneSpec spec;
   spec.environment.push_back({"B", robot::ObjectShape::Mesh(b.poly().mesh()), X_WB});
-  for (auto& o : others) spec.environment.push_back(std::move(o));
   robot::HeldObject held;
+  for (auto& o : others) {
+    held.check_against.push_back(o.name);  // A must not hit the surroundings either
+    spec.environment.push_back(std::move(o));
+  }
   held.name = "A";
   held.shape = robot::ObjectShape::Mesh(a.poly().mesh());
   held.X_tip_A = X_tip_A;

@@ -65,7 +65,7 @@ struct HeldSetup {
 };
 
 // A collision scene with B (named "B") at X_WB, the held A (named "A"; checked against the
-// links, not against B, which is the contact layer's business) and `others`.
+// links and `others`, not against B, which is the contact layer's business) and `others`.
 robot::CollisionScene MakeHeldScene(const robot::RobotModel& robot,
                                     const contact::ContactGeometry& a,
                                     const contact::ContactGeometry& b, const Pose& X_tip_A,

@@ -5,6 +5,7 @@
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/contact/contact_json.h"
+#include "cfverify/contact/neighbours.h"
 #include "cfverify/robot/ik.h"
 
 namespace cfverify::control {
@@ -17,23 +18,11 @@ using Eigen::VectorXd;
 
 void CheckLessConstrainedNeighbour(const ControllerModel& m, const ContactFormation& from,
                                    const ContactFormation& to) {
-  if (from == to) {
-    throw Error(
-        ErrorCode::kInvalidArgument,
-        StrCat("relaxation: expected a CF_j other than CF_i, got ", to.ToString(), " twice"));
-  }
-  for (const PrincipalContact& pc : to.pcs) {
-    bool ok = false;
-    for (const PrincipalContact& parent : from.pcs) ok = ok || InClosure(m, pc.a, pc.b, parent);
-    if (!ok) {
-      ContactFormation one;
-      one.pcs.push_back(pc);
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat("relaxation: expected CF_j to be a less constrained neighbour of CF_i ",
-                         from.ToString(), ", but its PC ", one.ToString(),
-                         " is neither a PC of CF_i nor one with an element replaced by a boundary "
-                         "element"));
-    }
+  const std::string why = contact::WhyNotLessConstrainedNeighbour(m.a(), m.b(), from, to);
+  if (!why.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, StrCat("relaxation: expected CF_j ", to.ToString(),
+                                                    " to be a less constrained neighbour of CF_i ",
+                                                    from.ToString(), ", but ", why));
   }
 }
 

@@ -216,7 +216,7 @@ TEST(FreeRelaxation, InvalidRequestsAreRejected) {
   Case bad = c;
   bad.to = Cf({{PcType::kEdgeFace, c.to.pcs[0].a, FaceWithNormal(m.b(), m.X_WB(), -kZ)}});
   EXPECT_THAT([&] { RunFree(m, bad); }, ::testing::ThrowsMessage<Error>(::testing::HasSubstr(
-                                            "expected CF_j to be a less constrained neighbour")));
+                                            "to be a less constrained neighbour of CF_i")));
   // The goal is not CF_j-compliant.
   bad = c;
   bad.goal = c.start;

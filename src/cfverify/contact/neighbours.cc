@@ -1,0 +1,26 @@
+#include "cfverify/contact/neighbours.h"
+
+#include "cfverify/common/format.h"
+
+namespace cfverify::contact {
+
+std::string WhyNotLessConstrainedNeighbour(const ContactGeometry& a, const ContactGeometry& b,
+                                           const ContactFormation& from,
+                                           const ContactFormation& to) {
+  if (from == to) return StrCat("it is the same CF ", to.ToString());
+  for (const PrincipalContact& pc : to.pcs) {
+    bool found = false;
+    for (const PrincipalContact& parent : from.pcs) {
+      found = found || (a.InClosure(pc.a, parent.a) && b.InClosure(pc.b, parent.b));
+    }
+    if (!found) {
+      ContactFormation one;
+      one.pcs.push_back(pc);
+      return StrCat("its PC ", one.ToString(), " is neither a PC of ", from.ToString(),
+                    " nor one with an element replaced by a boundary element");
+    }
+  }
+  return {};
+}
+
+}  // namespace cfverify::contact

@@ -1,0 +1,119 @@
+#pragma once
+
+// Scenario files (YAML; docs/scenario.md lists every key and default): the robot, the held part
+// A and its grasp, the fixed part B and its placement, the obstacles, the contact state graph
+// (a file, or how to generate it), the verification settings and controller overrides.
+//
+//   robot: {urdf: PATH, base_link: NAME, tip_link: NAME, package_path: [DIR]}
+//   part_a: {mesh: PATH, scale: 1.0, grasp: POSE}     # or box: [sx, sy, sz]; grasp = X_tip_A
+//   part_b: {mesh: PATH, scale: 1.0, pose: POSE}      # pose = X_base_B
+//   obstacles: [{name: table, box: [2, 2, 0.05], pose: POSE}]
+//   graph: {file: PATH}                               # or {generate: {seeds: [POSE], auto_seeds:
+//   N}} verify: {start: ID, samples: N, seed: S, threads: T} controller: {contact_tolerance: 1e-5,
+//   ...}        # any ControllerParams field
+//
+// POSE is {position: [x, y, z], quaternion_wxyz: [w, x, y, z]}. Paths are relative to the
+// scenario file's folder. Loading checks the document only (keys, types, values, that files
+// exist); BuildScenarioModels reads the meshes and the URDF.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cfverify/common/pose.h"
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/control/controller.h"
+#include "cfverify/control/params.h"
+#include "cfverify/robot/collision.h"
+#include "cfverify/robot/robot_model.h"
+
+namespace cfverify::scenario {
+
+// A part or obstacle shape: a mesh file (with its scale) or a box (full side lengths, centred
+// on its frame, as in URDF).
+struct ShapeSpec {
+  std::filesystem::path mesh;  // absolute (resolved against the scenario's folder); empty: box
+  double scale = 1.0;
+  std::optional<Eigen::Vector3d> box;
+  std::string where;  // "FILE:LINE" of the shape's key, for messages
+};
+
+struct RobotSpec {
+  std::filesystem::path urdf;                       // absolute
+  std::string base_link;                            // empty: the URDF's root link
+  std::string tip_link;                             // empty: the URDF's single leaf
+  std::vector<std::filesystem::path> package_path;  // absolute
+};
+
+struct ObstacleSpec {
+  std::string name;  // unique, not "A" or "B", not a link name (checked when the robot loads)
+  ShapeSpec shape;
+  Pose X_base_O = Pose::Identity();
+};
+
+struct GenerateSpec {
+  std::vector<Pose> seeds_X_BA;
+  int auto_seeds = 0;
+};
+
+struct GraphSpec {
+  std::optional<std::filesystem::path> file;  // absolute
+  std::optional<GenerateSpec> generate;       // exactly one of file and generate is set
+};
+
+struct VerifySpec {
+  std::optional<int> start;  // node id; default documented in docs/verification.md
+  int samples = 20;          // further CF-compliant configurations tried per infeasible node
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: every core
+  // "traversal" (the paper's Feasibility-Check from the start node) or "parallel" (every arc
+  // between feasible nodes, then the reachable subgraph).
+  std::string mode = "traversal";
+};
+
+struct Scenario {
+  std::filesystem::path file;  // the scenario file itself (absolute)
+  std::optional<RobotSpec> robot;
+  ShapeSpec part_a;
+  Pose X_tip_A = Pose::Identity();  // the grasp
+  ShapeSpec part_b;
+  Pose X_base_B = Pose::Identity();
+  std::vector<ObstacleSpec> obstacles;
+  GraphSpec graph;
+  VerifySpec verify;
+  control::ControllerParams controller;  // overrides; fields not given stay 0 (= scaled default)
+};
+
+// Reads and checks a scenario file. Throws Error(kFileNotFound) for a missing scenario or a
+// missing file it names, Error(kParseError) for malformed YAML (with line and column), and
+// Error(kInvalidScenario) for an unknown key, a value of the wrong type or out of its domain,
+// or a missing required key, naming the file, line and key:
+//   "scene.yaml:7: part_a.scale: expected a number > 0, got -1".
+Scenario LoadScenario(const std::filesystem::path& path);
+// Same from YAML text; `file` names it in messages and relative paths resolve against its
+// folder (it need not exist).
+Scenario ParseScenario(const std::string& yaml_text, const std::filesystem::path& file);
+
+// The models a scenario describes, built once and shared (thread-safe, immutable).
+struct ScenarioModels {
+  std::shared_ptr<const contact::ContactGeometry> a, b;
+  // Robot, environment (obstacles as robot::EnvironmentObject, B excluded) and the controller
+  // models. `held` needs the robot; `free` has X_WB = identity (poses are X_BA).
+  std::optional<robot::RobotModel> robot;
+  std::vector<robot::EnvironmentObject> obstacles;
+  std::shared_ptr<const control::ControllerModel> free;
+  std::shared_ptr<const control::ControllerModel> held;  // W = the robot's base frame
+};
+
+// Loads the meshes (B-rep built and validated), the URDF (when the scenario has a robot and
+// `with_robot`), and builds the controller models with the scenario's overrides. Errors of the
+// mesh, URDF and parameter layers are prefixed with the scenario key they come from
+// ("part_a.mesh: ...").
+ScenarioModels BuildScenarioModels(const Scenario& scenario, bool with_robot = true);
+
+}  // namespace cfverify::scenario

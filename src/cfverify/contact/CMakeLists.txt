@@ -5,3 +5,8 @@ cfverify_add_library(contact
 cfverify_add_test(cfverify_contact_test
   SOURCES contact_types_test.cc contact_detector_test.cc
   DEPS cfverify::contact)
+
+# Properties on seeded random poses, and agreement with FCL's distances.
+cfverify_add_test(cfverify_contact_property_test
+  SOURCES contact_property_test.cc
+  DEPS cfverify::contact fcl)

@@ -480,8 +480,11 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
     }
   }
   if (area <= 0.0) return false;
-  // A sliver narrower than the tolerance is an edge contact, not a face contact.
-  return area / extent.diagonal().norm() > tol_;
+  // A sliver narrower than the tolerance is an edge contact, not a face contact. The region
+  // must also be larger than the tolerance: a region shrunk to a point has an area that is
+  // all rounding error (two faces meeting at one corner), and area / extent would be noise.
+  const double extent_length = extent.diagonal().norm();
+  return extent_length > tol_ && area / extent_length > tol_;
 }
 
 void ContactDetector::Touching() {

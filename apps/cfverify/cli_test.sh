@@ -115,5 +115,45 @@ expect demo_output 0 'cfverify.contact-demo/1' -- cat "$tmp/demo/contacts.json"
 expect demo_no_temporaries 0 '^contacts.json$' -- ls -A "$tmp/demo"
 expect demo_unwritable nonzero 'cannot create' -- "$bin" demo -o /proc/cfverify-demo
 
+# ---- graph: the contact state graph file (docs/graph.md) ----
+graphs=$data/graphs/test
+cube=box:0.1,0.1,0.1
+slab=box:1,1,0.1
+expect graph_summary 0 '4 nodes, 5 arcs' -- "$bin" graph --in "$graphs/good.json"
+expect graph_cf_types 0 'face-face: 1, edge-face: 1, vertex-face: 1, free: 1' -- \
+  "$bin" graph --in "$graphs/good.json"
+expect graph_validated 0 'validated against the parts' -- \
+  "$bin" graph --in "$graphs/good.json" --a "$cube" --b "$slab"
+expect graph_json_dof 0 '"dof_source": "parts"' -- \
+  "$bin" graph --in "$graphs/good.json" --a "$cube" --b "$slab" --json
+expect graph_json_free_node 0 '"free_node": 3' -- "$bin" graph --in "$graphs/good.json" --json
+expect graph_wrong_cf nonzero 'wrong_cf.json: node 1: its configuration gives \{edge-face\(e9,f3\)\} but the node says \{face-face\(f2,f3\)\}' -- \
+  "$bin" graph --in "$graphs/wrong_cf.json" --a "$cube" --b "$slab"
+expect graph_wrong_cf_json nonzero '"code": *"invalid_graph"' -- \
+  "$bin" graph --in "$graphs/wrong_cf.json" --a "$cube" --b "$slab" --json
+expect graph_reversed_arc nonzero 'arc 3 -> 0 is reversed' -- \
+  "$bin" graph --in "$graphs/reversed_arc.json" --a "$cube" --b "$slab"
+expect graph_unknown_element nonzero 'f99 .*does not exist in A' -- \
+  "$bin" graph --in "$graphs/unknown_element.json" --a "$cube" --b "$slab"
+expect graph_duplicate_cf_reported 0 'node 4 repeats node 0' -- \
+  "$bin" graph --in "$graphs/duplicate_cf.json" --a "$cube" --b "$slab"
+expect graph_dangling_arc nonzero 'arc 2 -> 9: no node has id 9' -- \
+  "$bin" graph --in "$graphs/dangling_arc.json"
+expect graph_duplicate_id nonzero 'node id 1 appears twice' -- \
+  "$bin" graph --in "$graphs/duplicate_id.json"
+expect graph_bad_element_name nonzero "'g1' is not an element name" -- \
+  "$bin" graph --in "$graphs/bad_element_name.json"
+expect graph_malformed_json nonzero '"code": *"parse_error"' -- \
+  "$bin" graph --in "$graphs/malformed.json" --json
+expect graph_missing_file nonzero 'no such file' -- "$bin" graph --in "$tmp/nothing.json"
+expect graph_a_needs_b nonzero 'requires --b' -- "$bin" graph --in "$graphs/good.json" --a "$cube"
+expect graph_writes_drawings 0 'wrote .*graph.svg' -- \
+  "$bin" graph --in "$graphs/good.json" --a "$cube" --b "$slab" --dot "$tmp/graph.dot" \
+  --svg "$tmp/graph.svg"
+expect graph_dot_ranks 0 '\{rank=same; rank_0; n0;\}' -- cat "$tmp/graph.dot"
+expect graph_svg_content 0 '<svg' -- cat "$tmp/graph.svg"
+expect graph_svg_unwritable nonzero 'cannot create' -- \
+  "$bin" graph --in "$graphs/good.json" --svg "$tmp/no/such/folder/graph.svg"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

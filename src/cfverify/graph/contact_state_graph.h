@@ -9,6 +9,7 @@
 //    "arcs": [{"from": 0, "to": 1}]}
 // `config` is X_BA (A in B's frame); `from` is the more constrained end.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -28,6 +29,10 @@ struct GraphNode {
   int id = -1;                   // unique, >= 0; stable across runs for the same inputs
   contact::ContactFormation cf;  // canonical; empty for the state with no contact
   Pose X_BA = Pose::Identity();  // a CF-compliant configuration of A, in B's frame
+  // The quaternion (w, x, y, z) a graph file gave for X_BA, kept so that a graph read and
+  // written again is the same text. GraphToJson writes it while it still gives X_BA's rotation
+  // exactly, the quaternion of X_BA otherwise. All zero: none.
+  std::array<double, 4> quaternion_wxyz_read = {0.0, 0.0, 0.0, 0.0};
 };
 
 struct GraphArc {
@@ -42,7 +47,7 @@ struct ContactStateGraph {
   std::vector<GraphNode> nodes;
   std::vector<GraphArc> arcs;
 
-  void Canonicalize();  // sorts nodes and arcs, canonicalizes every CF
+  void Canonicalize();  // sorts nodes and arcs, drops repeated arcs, canonicalizes every CF
   // Index in `nodes` of the node with this id, or -1.
   int IndexOfId(int id) const;
   // Index in `nodes` of the node with this CF, or -1 (the first one if there are several).
@@ -55,21 +60,34 @@ struct ContactStateGraph {
 
 // Degrees of freedom of A in a CF at a configuration: 6 - rank of the EC wrench space
 // (docs/design.md, section 2), from the ECs contact detection finds at X_BA.
+// The rank is that of the 6 x n matrix of the ECs' [n; p x n], with p taken from the ECs'
+// centroid and scaled by their spread, counting singular values above 1e-6 times the largest.
+// `tolerance` <= 0 selects contact::DefaultTolerance(a, b).
 int DegreesOfFreedom(const contact::ContactGeometry& a, const contact::ContactGeometry& b,
                      const Pose& X_BA, double tolerance);
+
+// A geometry-free estimate from the PC types alone, for drawings and summaries without the
+// parts: 6 minus the constraints each PC type imposes at most (face-face 3; edge-face,
+// face-edge and edge-edge-parallel 2; every other type 1), at least 0. Exact for a single
+// non-degenerate PC; never above DegreesOfFreedom at a compliant configuration.
+int NominalDegreesOfFreedom(const contact::ContactFormation& cf);
 
 // ---- The file form ----
 
 // JSON <-> graph. GraphFromJson checks the structure only (format tag, types, ids unique and
 // >= 0, arcs naming existing nodes, no self-arc, element names that parse); `where` prefixes
 // messages (the file name). Throws Error(kParseError) for JSON that is not a graph document
-// and Error(kInvalidGraph) for an inconsistent one, naming the node or arc.
+// (wrong format tag, missing or unknown key, wrong JSON type) and Error(kInvalidGraph) for an
+// inconsistent one, naming the node or arc (docs/graph.md, "File format"). GraphToJson writes
+// nodes by id and arcs by (from, to) whatever the graph's order; a document it wrote reads
+// back to one it writes again identically.
 nlohmann::json GraphToJson(const ContactStateGraph& graph);
 ContactStateGraph GraphFromJson(const nlohmann::json& doc, std::string_view where);
 
 // Reads and structure-checks a graph file (Error(kFileNotFound), kParseError, kInvalidGraph).
 ContactStateGraph LoadGraphFile(const std::filesystem::path& path);
-// Writes it atomically (Error(kIoError)).
+// Writes it atomically (Error(kIoError)); Error(kInvalidGraph), writing nothing, for a graph
+// that would not load (duplicate ids, arcs naming missing nodes, self-arcs, repeated arcs).
 void SaveGraphFile(const std::filesystem::path& path, const ContactStateGraph& graph);
 
 // ---- Validation against the parts ----
@@ -89,7 +107,9 @@ struct GraphValidationReport {
 // {edge-face(e2,f0)} but the node says {face-face(f1,f0)}"), that every element named exists
 // in A or B, and that every arc goes from a CF to a less constrained neighbour of it
 // (contact::IsLessConstrainedNeighbour; a reversed arc is named as such). Throws
-// Error(kInvalidGraph) on the first problem, naming the node or arc.
+// Error(kInvalidGraph) on the first problem, naming the node or arc; the graph's structure
+// (ids, arcs) is checked too, so a graph built by hand can be validated directly. Repeated
+// CFs and nodes without arcs are reported, not thrown.
 GraphValidationReport ValidateGraph(const ContactStateGraph& graph,
                                     const contact::ContactGeometry& a,
                                     const contact::ContactGeometry& b,

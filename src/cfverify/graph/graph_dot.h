@@ -21,7 +21,9 @@ struct DotStyle {
   std::map<int, std::map<std::string, std::string>> node_attributes;  // by node id
   std::map<std::pair<int, int>, std::map<std::string, std::string>> arc_attributes;  // (from, to)
   std::map<int, std::string> node_notes;  // an extra line under a node's CF (e.g. a reason)
-  std::map<int, int> node_ranks;          // by node id: overrides the DOF rank (0 = top)
+  // By node id: overrides the rank, which is otherwise NominalDegreesOfFreedom of the node's
+  // CF. Lower ranks are drawn higher; pass DegreesOfFreedom per node for the exact ranks.
+  std::map<int, int> node_ranks;
 };
 
 // The DOT text; deterministic for a given graph and style. Labels and attributes are escaped.

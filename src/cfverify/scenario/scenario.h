@@ -8,9 +8,9 @@
 //   part_a: {mesh: PATH, scale: 1.0, grasp: POSE}     # or box: [sx, sy, sz]; grasp = X_tip_A
 //   part_b: {mesh: PATH, scale: 1.0, pose: POSE}      # pose = X_base_B
 //   obstacles: [{name: table, box: [2, 2, 0.05], pose: POSE}]
-//   graph: {file: PATH}                               # or {generate: {seeds: [POSE], auto_seeds:
-//   N}} verify: {start: ID, samples: N, seed: S, threads: T} controller: {contact_tolerance: 1e-5,
-//   ...}        # any ControllerParams field
+//   graph: {file: PATH}                 # or {generate: {seeds: [POSE], auto_seeds: N}}
+//   verify: {start: ID, samples: N, seed: S, threads: T, mode: traversal}
+//   controller: {contact_tolerance: 1e-5, ...}        # any ControllerParams field
 //
 // POSE is {position: [x, y, z], quaternion_wxyz: [w, x, y, z]}. Paths are relative to the
 // scenario file's folder. Loading checks the document only (keys, types, values, that files
@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,12 +49,14 @@ struct RobotSpec {
   std::string base_link;                            // empty: the URDF's root link
   std::string tip_link;                             // empty: the URDF's single leaf
   std::vector<std::filesystem::path> package_path;  // absolute
+  std::string where;                                // "FILE:LINE" of robot.urdf, for messages
 };
 
 struct ObstacleSpec {
   std::string name;  // unique, not "A" or "B", not a link name (checked when the robot loads)
   ShapeSpec shape;
   Pose X_base_O = Pose::Identity();
+  std::string where;  // "FILE:LINE" of its name, for messages
 };
 
 struct GenerateSpec {
@@ -86,7 +89,12 @@ struct Scenario {
   std::vector<ObstacleSpec> obstacles;
   GraphSpec graph;
   VerifySpec verify;
-  control::ControllerParams controller;  // overrides; fields not given stay 0 (= scaled default)
+  // Overrides; fields not given keep ControllerParams' defaults (0: scaled to the parts).
+  control::ControllerParams controller;
+  // For messages of BuildScenarioModels: "FILE:LINE" of the `controller` key ("FILE" when the
+  // scenario has none), and of each field it sets, by field name.
+  std::string controller_where;
+  std::map<std::string, std::string> controller_keys;
 };
 
 // Reads and checks a scenario file. Throws Error(kFileNotFound) for a missing scenario or a

@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Configures and builds cfverify. Used by demo.sh and test.sh; callable alone.
-#   scripts/build.sh [--sanitize] [--debug]
+#   scripts/build.sh [--sanitize | --tsan] [--debug]
+#   (--sanitize: ASan + UBSan in build-asan; --tsan: ThreadSanitizer in build-tsan)
 # Environment: BUILD_DIR (default build, or build-asan with --sanitize), JOBS (default nproc),
 # CFVERIFY_WERROR=ON to turn warnings into errors (CI sets it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 sanitize=OFF
+tsan=OFF
 build_type=Release
 for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=ON ;;
+    --tsan) tsan=ON ;;
     --debug) build_type=Debug ;;
     *) echo "build.sh: unknown option '$arg'" >&2; exit 2 ;;
   esac
@@ -18,11 +21,14 @@ done
 if [ "$sanitize" = ON ]; then
   build_dir=${BUILD_DIR:-build-asan}
   build_type=RelWithDebInfo
+elif [ "$tsan" = ON ]; then
+  build_dir=${BUILD_DIR:-build-tsan}
+  build_type=RelWithDebInfo
 else
   build_dir=${BUILD_DIR:-build}
 fi
 
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" \
-  -DCFVERIFY_SANITIZE="$sanitize" -DCFVERIFY_WERROR="${CFVERIFY_WERROR:-OFF}" >&2
+  -DCFVERIFY_SANITIZE="$sanitize" -DCFVERIFY_TSAN="$tsan" -DCFVERIFY_WERROR="${CFVERIFY_WERROR:-OFF}" >&2
 cmake --build "$build_dir" -j "${JOBS:-$(nproc)}" >&2
 echo "$build_dir"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Quick start, command 2: installs the dependencies, builds everything, checks the formatting
 # and runs the whole test suite with CTest.
-#   scripts/test.sh [--sanitize]    (--sanitize: an ASan + UBSan build in build-asan)
+#   scripts/test.sh [--sanitize | --tsan]
+#   (--sanitize: an ASan + UBSan build in build-asan; --tsan: ThreadSanitizer in build-tsan)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "$(id -u)" -eq 0 ]; then
@@ -14,5 +15,7 @@ build_dir=$(scripts/build.sh "$@" | tail -n 1)
 if [ "${1:-}" = --sanitize ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+elif [ "${1:-}" = --tsan ]; then
+  export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
 fi
 ctest --test-dir "$build_dir" --output-on-failure -j "${JOBS:-$(nproc)}"

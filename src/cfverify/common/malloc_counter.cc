@@ -4,10 +4,11 @@
 #include <cerrno>
 #include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__)
+// The sanitizers own malloc: replace nothing under ASan or TSan.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define CFVERIFY_REPLACE_MALLOC 0
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define CFVERIFY_REPLACE_MALLOC 0
 #endif
 #endif

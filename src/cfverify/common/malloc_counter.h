@@ -4,7 +4,7 @@
 // an executable replaces malloc & co. (glibc forwards every call to __libc_malloc & co.) and
 // counts the calls made while counting is on, so allocations anywhere, Eigen, KDL and FCL
 // included, are seen. Under AddressSanitizer, which owns malloc, nothing is replaced and
-// MallocCountingAvailable() is false: such tests skip themselves.
+// MallocCountingAvailable() is false: such tests skip themselves. Likewise under ThreadSanitizer.
 
 namespace cfverify::testing {
 

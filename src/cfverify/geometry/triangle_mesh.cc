@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -56,6 +57,63 @@ void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_
   }
 }
 
+// assimp's PLY reader loops forever on some malformed headers (an unknown property type, found
+// by fuzzing), so the header is checked here first: the grammar of the PLY format, line by
+// line up to end_header. Throws Error(kParseError) naming the line.
+void CheckPlyHeader(const std::filesystem::path& path, const std::string& file) {
+  static const std::vector<std::string> kTypes = {
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  auto is_type = [](const std::string& t) {
+    return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end();
+  };
+  auto fail = [&](int line, const std::string& what) {
+    throw Error(ErrorCode::kParseError, StrCat(file, ":", line, ": invalid PLY header: ", what));
+  };
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  bool element_seen = false;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (line > 10000) fail(line, "no end_header in the first 10000 lines");
+    std::istringstream words(text);
+    std::string keyword;
+    words >> keyword;
+    if (line == 1) {
+      if (keyword != "ply") fail(line, "expected 'ply'");
+      continue;
+    }
+    if (keyword == "end_header") return;
+    if (keyword == "comment" || keyword == "obj_info") continue;
+    std::vector<std::string> rest;
+    for (std::string w; words >> w;) rest.push_back(w);
+    if (keyword == "format") {
+      const bool known =
+          !rest.empty() && (rest[0] == "ascii" || rest[0] == "binary_little_endian" ||
+                            rest[0] == "binary_big_endian");
+      if (!known || rest.size() != 2) fail(line, StrCat("unknown format line '", text, "'"));
+    } else if (keyword == "element") {
+      const bool count_ok = rest.size() == 2 && !rest[1].empty() &&
+                            std::all_of(rest[1].begin(), rest[1].end(),
+                                        [](unsigned char c) { return std::isdigit(c) != 0; });
+      if (!count_ok) fail(line, StrCat("expected 'element NAME COUNT', got '", text, "'"));
+      element_seen = true;
+    } else if (keyword == "property") {
+      if (!element_seen) fail(line, "a property before any element");
+      const bool ok =
+          (rest.size() == 2 && is_type(rest[0])) ||
+          (rest.size() == 4 && rest[0] == "list" && is_type(rest[1]) && is_type(rest[2]));
+      if (!ok)
+        fail(line, StrCat("expected 'property TYPE NAME' or 'property list TYPE TYPE NAME', "
+                          "got '",
+                          text, "'"));
+    } else {
+      fail(line, StrCat("unknown line '", text, "'"));
+    }
+  }
+  fail(0, "no end_header");
+}
+
 }  // namespace
 
 const std::vector<std::string>& SupportedMeshExtensions() {
@@ -85,6 +143,8 @@ TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale) {
     throw Error(ErrorCode::kUnknownFormat, StrCat(file, ": unknown mesh format '.", ext,
                                                   "' (supported: stl, obj, ply, off, dae)"));
   }
+
+  if (ext == "ply") CheckPlyHeader(path, file);
 
   Assimp::Importer importer;
   // Keep assimp's own welding off: the B-rep builder welds with a size-relative tolerance.

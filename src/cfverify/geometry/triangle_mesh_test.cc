@@ -121,6 +121,15 @@ TEST(TriangleMeshTest, LinePrimitivesAreInvalidMesh) {
                    HasSubstr("point or line primitives"));
 }
 
+// assimp's PLY reader never returns on this header (found by fuzz_mesh); the loader's own
+// header check refuses it first.
+TEST(TriangleMeshTest, MalformedPlyHeaderIsAParseErrorNotAHang) {
+  EXPECT_CFV_ERROR(LoadTriangleMesh(DataPath("meshes/bad/ply_unknown_property_type.ply")),
+                   ErrorCode::kParseError,
+                   AllOf(HasSubstr("ply_unknown_property_type.ply:6: invalid PLY header"),
+                         HasSubstr("'property flo0'")));
+}
+
 TEST(TriangleMeshTest, BoxMeshIsClosedAndOutward) {
   const TriangleMesh box = MakeBoxMesh(Vec3(1, 2, 4));
   EXPECT_EQ(box.vertices_P.size(), 8u);

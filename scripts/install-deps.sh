@@ -19,7 +19,16 @@ packages=(
   zlib1g-dev
   # drawing graphs
   graphviz
+  # fuzzing (scripts/fuzz.sh): Clang with its libFuzzer and sanitizer runtimes
+  clang libclang-rt-14-dev
+  # the viewer's browser test (viewer/test/browser_test.mjs): headless Chromium and its driver
+  chromium chromium-driver
 )
+# The viewer page (viewer/) is built with Node.js and npm. A Node.js that is already installed
+# (Debian's, or one that bundles npm) is kept; Debian's own npm conflicts with the latter.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -30,10 +39,21 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps.sh: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps.sh: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps.sh: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The viewer's npm packages (three.js, esbuild), exactly as viewer/package-lock.json pins them.
+# Skipped when node_modules already matches the lock file (the stamp is a copy of it).
+viewer_dir="$(cd "$(dirname "$0")/.." && pwd)/viewer"
+stamp="$viewer_dir/node_modules/.cfverify-package-lock.json"
+if [ -f "$stamp" ] && cmp -s "$stamp" "$viewer_dir/package-lock.json"; then
+  echo "install-deps.sh: viewer/node_modules up to date"
+else
+  echo "install-deps.sh: npm ci in viewer/"
+  (cd "$viewer_dir" && npm ci --no-audit --no-fund)
+  cp "$viewer_dir/package-lock.json" "$stamp"
+fi

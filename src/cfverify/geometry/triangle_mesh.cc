@@ -1,12 +1,14 @@
 #include "cfverify/geometry/triangle_mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
 
 #include "cfverify/common/error.h"
@@ -22,17 +24,64 @@ void CheckScale(double scale, const std::string& where) {
   }
 }
 
+// Appends the triangles of a planar polygon (vertex indices into p, in order) by ear clipping
+// in the polygon's plane (Newell's normal), so that non-convex faces of OBJ, PLY and OFF files
+// are cut correctly. assimp's own triangulation is not used: on some malformed files an
+// assertion in it aborts the process (found by fuzzing).
+void TriangulatePolygon(const std::vector<Eigen::Vector3d>& p, std::vector<int> polygon,
+                        std::vector<std::array<int, 3>>& triangles) {
+  if (polygon.size() == 3) {
+    triangles.push_back({polygon[0], polygon[1], polygon[2]});
+    return;
+  }
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    n += p[polygon[i]].cross(p[polygon[(i + 1) % polygon.size()]]);
+  }
+  auto convex = [&](int a, int b, int c) { return (p[b] - p[a]).cross(p[c] - p[b]).dot(n) > 0.0; };
+  auto inside = [&](int q, int a, int b, int c) {
+    return (p[b] - p[a]).cross(p[q] - p[a]).dot(n) >= 0.0 &&
+           (p[c] - p[b]).cross(p[q] - p[b]).dot(n) >= 0.0 &&
+           (p[a] - p[c]).cross(p[q] - p[c]).dot(n) >= 0.0;
+  };
+  while (polygon.size() > 3) {
+    const size_t m = polygon.size();
+    bool clipped = false;
+    for (size_t i = 0; i < m && !clipped; ++i) {
+      const int a = polygon[(i + m - 1) % m], b = polygon[i], c = polygon[(i + 1) % m];
+      if (!convex(a, b, c)) continue;
+      bool empty = true;
+      for (int q : polygon) {
+        if (q != a && q != b && q != c && p[q] != p[a] && p[q] != p[b] && p[q] != p[c] &&
+            inside(q, a, b, c)) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      triangles.push_back({a, b, c});
+      polygon.erase(polygon.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    // A degenerate polygon (collinear or repeated points) has no ear: fan the rest; the B-rep
+    // builder drops the degenerate triangles or reports the defect.
+    if (!clipped) {
+      for (size_t i = 1; i + 1 < polygon.size(); ++i) {
+        triangles.push_back({polygon[0], polygon[i], polygon[i + 1]});
+      }
+      return;
+    }
+  }
+  triangles.push_back({polygon[0], polygon[1], polygon[2]});
+}
+
 // Appends the triangles of `node` and its children, in scene coordinates.
 void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_parent,
                  double scale, TriangleMesh& mesh, const std::string& file) {
   const aiMatrix4x4 X = X_parent * node.mTransformation;
+  std::vector<int> polygon;
   for (unsigned k = 0; k < node.mNumMeshes; ++k) {
     const aiMesh& m = *scene.mMeshes[node.mMeshes[k]];
-    if (m.mPrimitiveTypes & (aiPrimitiveType_POINT | aiPrimitiveType_LINE)) {
-      throw Error(ErrorCode::kInvalidMesh,
-                  StrCat(file, ": mesh '", m.mName.C_Str(),
-                         "' has point or line primitives; expected a closed triangle surface"));
-    }
     const int base = static_cast<int>(mesh.vertices_P.size());
     for (unsigned i = 0; i < m.mNumVertices; ++i) {
       const aiVector3D v = X * m.mVertices[i];
@@ -46,10 +95,22 @@ void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_
     }
     for (unsigned f = 0; f < m.mNumFaces; ++f) {
       const aiFace& face = m.mFaces[f];
-      if (face.mNumIndices != 3) continue;  // only after triangulation; points/lines rejected
-      mesh.triangles.push_back({base + static_cast<int>(face.mIndices[0]),
-                                base + static_cast<int>(face.mIndices[1]),
-                                base + static_cast<int>(face.mIndices[2])});
+      if (face.mNumIndices < 3) {
+        throw Error(
+            ErrorCode::kInvalidMesh,
+            StrCat(file, ": face ", f, " of mesh '", m.mName.C_Str(), "' has ", face.mNumIndices,
+                   " vertices (a point or line); expected a closed triangle surface"));
+      }
+      polygon.clear();
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices[k] >= m.mNumVertices) {
+          throw Error(ErrorCode::kParseError,
+                      StrCat(file, ": face ", f, " of mesh '", m.mName.C_Str(), "' names vertex ",
+                             face.mIndices[k], " of ", m.mNumVertices));
+        }
+        polygon.push_back(base + static_cast<int>(face.mIndices[k]));
+      }
+      TriangulatePolygon(mesh.vertices_P, polygon, mesh.triangles);
     }
   }
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
@@ -114,6 +175,66 @@ void CheckPlyHeader(const std::filesystem::path& path, const std::string& file) 
   fail(0, "no end_header");
 }
 
+// The same for OFF: assimp aborts the process (an assertion in its triangulation) on a face line
+// whose indices are followed by garbage. The whole file is checked against the OFF grammar:
+// "OFF", the counts, one line per vertex (x y z, optional colour), one per face (n, n indices
+// below the vertex count, optional colour). Throws Error(kParseError) naming the line.
+void CheckOffFile(const std::filesystem::path& path, const std::string& file) {
+  auto fail = [&](int line, const std::string& what) {
+    throw Error(ErrorCode::kParseError, StrCat(file, ":", line, ": invalid OFF file: ", what));
+  };
+  auto number = [](const std::string& w, double* value) {
+    char* end = nullptr;
+    *value = std::strtod(w.c_str(), &end);
+    return !w.empty() && end == w.c_str() + w.size() && std::isfinite(*value);
+  };
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  int line = 0;
+  // The next line with content, split into words; false at the end of the file.
+  std::vector<std::string> words;
+  auto next = [&]() {
+    while (std::getline(in, text)) {
+      ++line;
+      if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+      std::istringstream split(text);
+      words.clear();
+      for (std::string w; split >> w;) words.push_back(w);
+      if (!words.empty()) return true;
+    }
+    return false;
+  };
+  if (!next() || words[0] != "OFF") fail(line, "expected 'OFF' on the first line");
+  words.erase(words.begin());
+  if (words.empty() && !next()) fail(line, "no counts");
+  double nv = 0, nf = 0, ne = 0;
+  if (words.size() != 3 || !number(words[0], &nv) || !number(words[1], &nf) ||
+      !number(words[2], &ne) || nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf)) {
+    fail(line, "expected 'VERTICES FACES EDGES' as three counts");
+  }
+  for (int v = 0; v < nv; ++v) {
+    if (!next()) fail(line, StrCat("expected ", nv, " vertices, found ", v));
+    double x = 0;
+    if (words.size() < 3) fail(line, "a vertex needs three coordinates");
+    for (const std::string& w : words) {
+      if (!number(w, &x)) fail(line, StrCat("'", w, "' is not a number"));
+    }
+  }
+  for (int f = 0; f < nf; ++f) {
+    if (!next()) fail(line, StrCat("expected ", nf, " faces, found ", f));
+    double n = 0, index = 0;
+    if (!number(words[0], &n) || n < 1 || n != std::floor(n) || words.size() < 1 + n) {
+      fail(line, "expected 'N' and N vertex indices");
+    }
+    for (size_t k = 1; k < words.size(); ++k) {
+      if (!number(words[k], &index)) fail(line, StrCat("'", words[k], "' is not a number"));
+      if (k <= n && (index < 0 || index >= nv || index != std::floor(index))) {
+        fail(line, StrCat("vertex index ", words[k], " is not in [0, ", nv, ")"));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& SupportedMeshExtensions() {
@@ -145,11 +266,12 @@ TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale) {
   }
 
   if (ext == "ply") CheckPlyHeader(path, file);
+  if (ext == "off") CheckOffFile(path, file);
 
   Assimp::Importer importer;
   // Keep assimp's own welding off: the B-rep builder welds with a size-relative tolerance.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, 0);
-  const aiScene* scene = importer.ReadFile(file, aiProcess_Triangulate | aiProcess_SortByPType);
+  const aiScene* scene = importer.ReadFile(file, 0);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw Error(ErrorCode::kParseError,
                 StrCat(file, ": cannot be read as ", ext, ": ", importer.GetErrorString()));

@@ -11,6 +11,7 @@
 #include "cfverify/common/testing.h"
 
 #include "cfverify/common/error.h"
+#include "cfverify/geometry/polyhedron.h"
 
 namespace cfverify::geometry {
 namespace {
@@ -118,7 +119,18 @@ TEST(TriangleMeshTest, NanCoordinateInAsciiStlIsInvalidMesh) {
 
 TEST(TriangleMeshTest, LinePrimitivesAreInvalidMesh) {
   EXPECT_CFV_ERROR(LoadTriangleMesh(DataPath("meshes/bad/lines.obj")), ErrorCode::kInvalidMesh,
-                   HasSubstr("point or line primitives"));
+                   HasSubstr("(a point or line)"));
+}
+
+// The hexagonal top and bottom of an L-shaped prism are non-convex: cut by ear clipping, the
+// mesh is a closed solid of volume 3 (a fan from the first vertex would overlap the notch).
+TEST(TriangleMeshTest, NonConvexPolygonsAreCutByEarClipping) {
+  const TriangleMesh mesh = LoadTriangleMesh(DataPath("meshes/l_prism.obj"));
+  EXPECT_EQ(mesh.triangles.size(), 2u * 4u + 6u * 2u);
+  EXPECT_NEAR(Volume(mesh), 3.0, 1e-12);
+  const Polyhedron poly = Polyhedron::FromMesh(mesh);
+  EXPECT_EQ(poly.faces().size(), 8u);
+  EXPECT_NEAR(poly.volume(), 3.0, 1e-12);
 }
 
 // assimp's PLY reader never returns on this header (found by fuzz_mesh); the loader's own
@@ -128,6 +140,15 @@ TEST(TriangleMeshTest, MalformedPlyHeaderIsAParseErrorNotAHang) {
                    ErrorCode::kParseError,
                    AllOf(HasSubstr("ply_unknown_property_type.ply:6: invalid PLY header"),
                          HasSubstr("'property flo0'")));
+}
+
+// assimp aborts the process on this face line (found by fuzz_mesh); the loader's own OFF check
+// refuses it first.
+TEST(TriangleMeshTest, GarbageInAnOffFaceIsAParseErrorNotAnAbort) {
+  EXPECT_CFV_ERROR(LoadTriangleMesh(DataPath("meshes/bad/off_garbage_in_face.off")),
+                   ErrorCode::kParseError,
+                   AllOf(HasSubstr("off_garbage_in_face.off:13: invalid OFF file"),
+                         HasSubstr("is not a number")));
 }
 
 TEST(TriangleMeshTest, BoxMeshIsClosedAndOutward) {

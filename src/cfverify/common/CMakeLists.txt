@@ -1,9 +1,9 @@
 cfverify_add_library(common
-  SOURCES error.cc parse.cc pose.cc
+  SOURCES error.cc parse.cc pose.cc read_file.cc
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 cfverify_add_test(cfverify_common_test
-  SOURCES pose_test.cc
+  SOURCES pose_test.cc read_file_test.cc
   DEPS cfverify::common)
 
 # Replaces malloc to count allocations: only for the no-allocation test executables, as an

@@ -22,6 +22,8 @@ std::string_view ErrorCodeName(ErrorCode code) {
       return "invalid_scenario";
     case ErrorCode::kInvalidGraph:
       return "invalid_graph";
+    case ErrorCode::kLimitExceeded:
+      return "limit_exceeded";
     case ErrorCode::kIoError:
       return "io_error";
     case ErrorCode::kInternal:
@@ -50,6 +52,8 @@ int ErrorExitCode(ErrorCode code) {
       return 8;
     case ErrorCode::kInvalidGraph:
       return 9;
+    case ErrorCode::kLimitExceeded:
+      return 10;
     case ErrorCode::kIoError:
       return 7;
     case ErrorCode::kInternal:

@@ -17,6 +17,7 @@ enum class ErrorCode {
   kInvalidRobot,     // a URDF that does not describe a usable chain
   kInvalidScenario,  // a scenario file with an unknown key, a wrong type or a missing value
   kInvalidGraph,     // a graph file whose nodes, CFs or arcs are inconsistent
+  kLimitExceeded,    // an input larger than a size limit (docs/reliability.md, "Limits")
   kIoError,          // an output could not be written
   kInternal,         // a broken invariant of cfverify itself: please report it
 };

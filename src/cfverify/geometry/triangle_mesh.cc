@@ -13,6 +13,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/read_file.h"
 
 namespace cfverify::geometry {
 namespace {
@@ -242,7 +243,8 @@ const std::vector<std::string>& SupportedMeshExtensions() {
   return kExtensions;
 }
 
-TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale) {
+TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale,
+                              const MeshLimits& limits) {
   const std::string file = path.string();
   CheckScale(scale, file);
   std::error_code ec;
@@ -265,6 +267,7 @@ TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale) {
                                                   "' (supported: stl, obj, ply, off, dae)"));
   }
 
+  CheckFileSize(path, "mesh file", limits.max_file_bytes);
   if (ext == "ply") CheckPlyHeader(path, file);
   if (ext == "off") CheckOffFile(path, file);
 
@@ -279,6 +282,11 @@ TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale) {
   TriangleMesh mesh;
   mesh.source = file;
   CollectNode(*scene, *scene->mRootNode, aiMatrix4x4(), scale, mesh, file);
+  if (mesh.triangles.size() > static_cast<size_t>(limits.max_triangles)) {
+    throw Error(ErrorCode::kLimitExceeded,
+                StrCat(file, ": ", mesh.triangles.size(), " triangles, over the limit of ",
+                       limits.max_triangles, " (MeshLimits::max_triangles)"));
+  }
   if (mesh.triangles.empty()) {
     throw Error(ErrorCode::kEmptyMesh, StrCat(file, ": the mesh has no triangles"));
   }

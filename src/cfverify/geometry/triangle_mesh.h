@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -22,8 +23,13 @@ struct TriangleMesh {
 // Throws Error: kInvalidArgument (scale not finite and > 0), kFileNotFound, kUnknownFormat
 // (extension not supported), kParseError (assimp could not read it), kEmptyMesh (no
 // triangles), kInvalidMesh (non-finite coordinates, naming the vertex, or line/point
-// primitives).
-TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale = 1.0);
+// primitives), kLimitExceeded (a file or mesh beyond `limits`).
+struct MeshLimits {
+  std::uintmax_t max_file_bytes = 1024 * (std::uintmax_t{1} << 20);  // 1 GiB
+  int max_triangles = 20'000'000;  // after triangulation; about 1 GiB of binary STL
+};
+TriangleMesh LoadTriangleMesh(const std::filesystem::path& path, double scale = 1.0,
+                              const MeshLimits& limits = {});
 
 // The file extensions LoadTriangleMesh accepts, lower case without the dot.
 const std::vector<std::string>& SupportedMeshExtensions();

@@ -151,6 +151,21 @@ TEST(TriangleMeshTest, GarbageInAnOffFaceIsAParseErrorNotAnAbort) {
                          HasSubstr("is not a number")));
 }
 
+TEST(TriangleMeshTest, LimitsAreReportedWhenHit) {
+  MeshLimits limits;
+  limits.max_triangles = 11;  // the cube has 12
+  EXPECT_CFV_ERROR(LoadTriangleMesh(DataPath("meshes/cube.stl"), 1.0, limits),
+                   ErrorCode::kLimitExceeded,
+                   AllOf(HasSubstr("12 triangles, over the limit of 11"),
+                         HasSubstr("MeshLimits::max_triangles")));
+  limits = MeshLimits{};
+  limits.max_file_bytes = 100;
+  EXPECT_CFV_ERROR(LoadTriangleMesh(DataPath("meshes/cube.stl"), 1.0, limits),
+                   ErrorCode::kLimitExceeded, HasSubstr("the mesh file is"));
+  limits.max_file_bytes = 1 << 20;
+  EXPECT_EQ(LoadTriangleMesh(DataPath("meshes/cube.stl"), 1.0, limits).triangles.size(), 12u);
+}
+
 TEST(TriangleMeshTest, BoxMeshIsClosedAndOutward) {
   const TriangleMesh box = MakeBoxMesh(Vec3(1, 2, 4));
   EXPECT_EQ(box.vertices_P.size(), 8u);

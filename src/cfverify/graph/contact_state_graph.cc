@@ -12,6 +12,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/read_file.h"
 #include "cfverify/contact/contact_json.h"
 #include "cfverify/contact/neighbours.h"
 #include "cfverify/io/atomic_file.h"
@@ -356,7 +357,7 @@ ContactStateGraph GraphFromJson(const json& doc, std::string_view where_in) {
   return graph;
 }
 
-ContactStateGraph LoadGraphFile(const std::filesystem::path& path) {
+ContactStateGraph LoadGraphFile(const std::filesystem::path& path, std::uintmax_t max_bytes) {
   const std::string name = path.string();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -365,13 +366,10 @@ ContactStateGraph LoadGraphFile(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw Error(ErrorCode::kFileNotFound, StrCat(name, ": is a directory, not a graph file"));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kFileNotFound, StrCat(name, ": cannot be opened for reading"));
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadFileWithLimit(path, "graph file", max_bytes);
   json doc;
   try {
-    doc = json::parse(text.str());
+    doc = json::parse(text);
   } catch (const json::parse_error& e) {
     // nlohmann's message without its "[json.exception.parse_error.N] " tag.
     std::string why = e.what();

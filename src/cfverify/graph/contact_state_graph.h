@@ -20,6 +20,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "cfverify/common/pose.h"
+#include "cfverify/common/read_file.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/contact_types.h"
 
@@ -84,8 +85,10 @@ int NominalDegreesOfFreedom(const contact::ContactFormation& cf);
 nlohmann::json GraphToJson(const ContactStateGraph& graph);
 ContactStateGraph GraphFromJson(const nlohmann::json& doc, std::string_view where);
 
-// Reads and structure-checks a graph file (Error(kFileNotFound), kParseError, kInvalidGraph).
-ContactStateGraph LoadGraphFile(const std::filesystem::path& path);
+// Reads and structure-checks a graph file (Error(kFileNotFound), kParseError, kInvalidGraph;
+// kLimitExceeded for a file larger than max_bytes).
+ContactStateGraph LoadGraphFile(const std::filesystem::path& path,
+                                std::uintmax_t max_bytes = kDefaultMaxGraphBytes);
 // Writes it atomically (Error(kIoError)); Error(kInvalidGraph), writing nothing, for a graph
 // that would not load (duplicate ids, arcs naming missing nodes, self-arcs, repeated arcs).
 void SaveGraphFile(const std::filesystem::path& path, const ContactStateGraph& graph);

@@ -26,6 +26,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/read_file.h"
 #include "cfverify/geometry/triangle_mesh.h"
 #include "cfverify/robot/robot_model_internal.h"
 
@@ -527,13 +528,10 @@ RobotModel RobotModel::FromUrdfFile(const fs::path& urdf_path, const RobotLoadOp
   if (!fs::is_regular_file(urdf_path, ec)) {
     throw Error(ErrorCode::kFileNotFound, StrCat(source, ": no such URDF file"));
   }
-  std::ifstream in(urdf_path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kFileNotFound, StrCat(source, ": cannot be opened for reading"));
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadFileWithLimit(urdf_path, "URDF file", options.max_urdf_bytes);
   fs::path dir = urdf_path.parent_path();
   if (dir.empty()) dir = ".";
-  return FromUrdfString(text.str(), dir, options, source);
+  return FromUrdfString(text, dir, options, source);
 }
 
 RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const fs::path& base_dir,

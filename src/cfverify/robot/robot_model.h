@@ -6,6 +6,7 @@
 // (kinematics.h). Units: metres, radians. Frames: `base` is the chain's base link frame, `tip`
 // the chain's tip link frame; every pose is X_base_<frame> unless named otherwise.
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -15,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "cfverify/common/pose.h"
+#include "cfverify/common/read_file.h"
 
 namespace cfverify::robot {
 
@@ -104,6 +106,8 @@ struct RobotLoadOptions {
   std::vector<std::filesystem::path> package_paths;
   // false: skip <collision> elements altogether (kinematics only; no mesh is read).
   bool load_collision = true;
+  // A larger URDF file is refused (Error(kLimitExceeded)).
+  std::uintmax_t max_urdf_bytes = kDefaultMaxUrdfBytes;
 };
 
 // A validated serial chain. Cheap to copy (it shares its immutable data). Thread-safe: every

@@ -16,6 +16,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/read_file.h"
 
 namespace cfverify::scenario {
 
@@ -529,7 +530,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::filesystem::path
   return s;
 }
 
-Scenario LoadScenario(const std::filesystem::path& path) {
+Scenario LoadScenario(const std::filesystem::path& path, std::uintmax_t max_bytes) {
   const fs::path absolute = fs::absolute(path).lexically_normal();
   std::error_code ec;
   if (!fs::is_regular_file(absolute, ec)) {
@@ -537,14 +538,7 @@ Scenario LoadScenario(const std::filesystem::path& path) {
         ErrorCode::kFileNotFound,
         StrCat(path.string(), ": no such scenario file (resolved to ", absolute.string(), ")"));
   }
-  std::ifstream in(absolute, std::ios::binary);
-  if (!in) {
-    throw Error(ErrorCode::kFileNotFound,
-                StrCat(path.string(), ": the scenario file cannot be read"));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseScenario(text.str(), path);
+  return ParseScenario(ReadFileWithLimit(absolute, "scenario file", max_bytes), path);
 }
 
 }  // namespace cfverify::scenario

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include "cfverify/common/pose.h"
+#include "cfverify/common/read_file.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/control/controller.h"
 #include "cfverify/control/params.h"
@@ -102,7 +103,9 @@ struct Scenario {
 // Error(kInvalidScenario) for an unknown key, a value of the wrong type or out of its domain,
 // or a missing required key, naming the file, line and key:
 //   "scene.yaml:7: part_a.scale: expected a number > 0, got -1".
-Scenario LoadScenario(const std::filesystem::path& path);
+// Files larger than max_bytes are refused (Error(kLimitExceeded)).
+Scenario LoadScenario(const std::filesystem::path& path,
+                      std::uintmax_t max_bytes = kDefaultMaxScenarioBytes);
 // Same from YAML text; `file` names it in messages and relative paths resolve against its
 // folder (it need not exist).
 Scenario ParseScenario(const std::string& yaml_text, const std::filesystem::path& file);

@@ -1,7 +1,7 @@
 # The robot layer: URDF model, FK, Jacobian, all-branch IK, link collisions (docs/robot.md).
 # KDL, urdfdom and FCL stay private: the public headers use Eigen and cfverify types only.
 cfverify_add_library(robot
-  SOURCES robot_model.cc kinematics.cc ik.cc collision.cc
+  SOURCES robot_model.cc kinematics.cc ik.cc collision.cc shape_mesh.cc
   PUBLIC_DEPS cfverify::geometry cfverify::common Eigen3::Eigen
   PRIVATE_DEPS ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} fcl)
 # find_package(orocos_kdl) and find_package(urdfdom) give variables, not targets.

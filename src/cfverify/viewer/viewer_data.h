@@ -1,0 +1,134 @@
+#pragma once
+
+// The result viewer (docs/viewer.md): one self-contained page, viewer.html, that shows the
+// revised contact state graph beside a 3-D view of the robot, A, B and the obstacles. The
+// C++ side computes everything the page draws (link poses by forward kinematics, contacts) and
+// writes it as a JSON document of format "cfverify.viewer/1"; the page only poses meshes.
+//
+// Inputs are plain structs, independent of the verification layer, so that a command fills
+// them from whatever it has: the graph's labels, one joint vector per state, the joint vectors
+// of each witness motion. Units: metres, radians; every pose is in the robot's base frame.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "cfverify/common/pose.h"
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/geometry/triangle_mesh.h"
+#include "cfverify/robot/collision.h"
+#include "cfverify/robot/robot_model.h"
+
+namespace cfverify::viewer {
+
+inline constexpr std::string_view kViewerFormat = "cfverify.viewer/1";
+
+// An elementary contact as drawn: a point and the unit normal from B into A (base frame).
+struct ViewerContact {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+};
+
+// What is in the scene. The robot's links are drawn from its collision geometry; A rides on
+// the tip at X_tip_A; B and the obstacles are fixed.
+struct ViewerScene {
+  std::string title;                         // shown on the page ("" : "cfverify")
+  const robot::RobotModel* robot = nullptr;  // required
+  geometry::TriangleMesh mesh_A;             // in A's frame
+  Pose X_tip_A = Pose::Identity();           // the grasp
+  geometry::TriangleMesh mesh_B;             // in B's frame
+  Pose X_base_B = Pose::Identity();
+  std::vector<robot::EnvironmentObject> obstacles;  // names must differ from "A", "B", links
+  // When both are set, contacts not given by a state or frame are computed from A's pose
+  // (contact::DetectContacts with `contact_options`). Otherwise such contacts are empty.
+  const contact::ContactGeometry* contact_A = nullptr;
+  const contact::ContactGeometry* contact_B = nullptr;
+  contact::ContactOptions contact_options;
+};
+
+struct ViewerNode {
+  int id = -1;
+  std::string cf;          // the CF as text, e.g. "{face-face(f3,f0)}"; "" for no contact
+  std::optional<int> dof;  // degrees of freedom (the graph's layer); nullopt: unknown
+  bool feasible = false;
+  bool reachable = false;  // in the reachable subgraph
+  std::string reason;      // why infeasible ("" when feasible)
+  std::string message;
+};
+
+enum class ViewerArcStatus { kUnchecked, kFeasible, kInfeasible };
+std::string_view ViewerArcStatusName(ViewerArcStatus status);  // "unchecked", ...
+
+struct ViewerArc {
+  int from = -1;  // the more constrained end
+  int to = -1;
+  ViewerArcStatus status = ViewerArcStatus::kUnchecked;
+  bool reachable = false;
+  std::string reason;
+  std::string message;
+};
+
+struct ViewerGraph {
+  std::vector<ViewerNode> nodes;
+  std::vector<ViewerArc> arcs;
+  std::optional<int> start;
+};
+
+// The robot in a node's state. With q (num_joints values), links and A are posed by forward
+// kinematics; without q but with X_base_A (an infeasible node: no joint vector), only A is
+// shown, at X_base_A. X_base_A, when given with q, overrides A's pose from FK.
+struct ViewerState {
+  int node = -1;
+  Eigen::VectorXd q;  // size 0: none
+  std::optional<Pose> X_base_A;
+  std::optional<std::vector<ViewerContact>> contacts;  // nullopt: computed (see ViewerScene)
+};
+
+// One state of a witness motion.
+struct ViewerFrame {
+  int phase = 0;   // 1, 2, 3: the phase of the compliant relaxation motion
+  std::string cf;  // the CF at this state, as text
+  Eigen::VectorXd q;
+  std::optional<std::vector<ViewerContact>> contacts;  // nullopt: computed (see ViewerScene)
+};
+
+// The witness motion of the arc (from, to); arcs find their motion by (from, to).
+struct ViewerMotion {
+  int from = -1;
+  int to = -1;
+  std::vector<ViewerFrame> frames;  // every step; subsampled when written
+};
+
+struct ViewerOptions {
+  int max_motion_frames = 300;  // longer motions are subsampled (first and last always kept)
+  int shape_segments = 32;      // tessellation of cylinders and spheres (robot::ShapeMeshOptions)
+};
+
+// The frame indices kept when `num_frames` frames are cut down to at most `max_frames`
+// (>= 2): evenly spaced, strictly increasing, always 0 and num_frames - 1 (all of them when
+// num_frames <= max_frames).
+std::vector<int> SubsampleFrames(int num_frames, int max_frames);
+
+// The data document (docs/viewer.md). Throws Error(kInvalidArgument) on a missing robot, a
+// joint vector of the wrong size or not finite (naming the node or motion and frame), duplicate
+// body names, a state or motion naming no node, or an arc whose ends are not nodes.
+nlohmann::json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
+                               const std::vector<ViewerState>& states,
+                               const std::vector<ViewerMotion>& motions,
+                               const ViewerOptions& options = {});
+
+// The whole page: the HTML template with the bundled script (three.js and the viewer's code)
+// and `data` inlined; no other file or network access is needed to show it. The JSON is
+// escaped so that nothing in it can close the <script> element that holds it.
+std::string ViewerHtml(const nlohmann::json& data);
+
+// Writes ViewerHtml(data) to `path` atomically (io::WriteFileAtomically). Throws
+// Error(kInvalidArgument) when `data` is not a cfverify.viewer/1 document, Error(kIoError).
+void WriteViewerHtml(const std::filesystem::path& path, const nlohmann::json& data);
+
+}  // namespace cfverify::viewer

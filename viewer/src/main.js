@@ -1,0 +1,204 @@
+// cfverify viewer: reads the data document inlined in the page (format cfverify.viewer/1,
+// docs/viewer.md) and shows the revised contact state graph beside a 3-D view of the robot.
+
+import { cfText, drawGraph, drawLegend } from './graph.js';
+import { Scene } from './scene.js';
+
+const FORMAT = 'cfverify.viewer/1';
+
+const api = { ready: false, errors: [], selection: null, frame: -1 };
+window.cfverifyViewer = api;
+window.addEventListener('error', (ev) => api.errors.push(String(ev.message || ev)));
+window.addEventListener('unhandledrejection', (ev) => api.errors.push(String(ev.reason)));
+
+function $(id) { return document.getElementById(id); }
+
+function readData() {
+  const tag = $('cfverify-data');
+  if (!tag) throw new Error('viewer: the page has no data (script#cfverify-data)');
+  const data = JSON.parse(tag.textContent);
+  if (data.format !== FORMAT) {
+    throw new Error(`viewer: data format is ${JSON.stringify(data.format)}, expected ${FORMAT}`);
+  }
+  return data;
+}
+
+function fmtVec(v, digits = 3) { return `(${v.map((x) => x.toFixed(digits)).join(', ')})`; }
+
+function main() {
+  const data = readData();
+  const graph = data.graph;
+  const nodeById = new Map(graph.nodes.map((n) => [n.id, n]));
+  document.title = data.title ? `${data.title} - cfverify` : 'cfverify viewer';
+  $('title').textContent = data.title || 'cfverify';
+  const feasibleNodes = graph.nodes.filter((n) => n.feasible).length;
+  const reachableNodes = graph.nodes.filter((n) => n.reachable).length;
+  const feasibleArcs = graph.arcs.filter((a) => a.status === 'feasible').length;
+  $('summary').textContent = `${graph.nodes.length} nodes (${feasibleNodes} feasible, ` +
+    `${reachableNodes} reachable), ${graph.arcs.length} arcs (${feasibleArcs} feasible)` +
+    (graph.start === null || graph.start === undefined ? ', no start' : `, start ${graph.start}`) +
+    (data.robot ? ` - robot ${data.robot.name}` : '');
+
+  const tooltip = $('tooltip');
+  const onHover = (text, ev) => {
+    if (!text) { tooltip.style.display = 'none'; return; }
+    tooltip.textContent = text;
+    tooltip.style.display = 'block';
+    const x = Math.min(ev.clientX + 14, window.innerWidth - tooltip.offsetWidth - 6);
+    const y = Math.min(ev.clientY + 14, window.innerHeight - tooltip.offsetHeight - 6);
+    tooltip.style.left = `${Math.max(0, x)}px`;
+    tooltip.style.top = `${Math.max(0, y)}px`;
+  };
+
+  let scene = null;
+  try {
+    scene = new Scene($('scene'), data);
+  } catch (e) {
+    const box = $('scene-error');
+    box.style.display = 'flex';
+    box.textContent = `The 3-D view could not start: ${e.message}`;
+    throw e;
+  }
+
+  const info = $('info');
+  const slider = $('slider');
+  const play = $('play');
+  const bar = $('motion-bar');
+  const label = $('frame-label');
+  let motion = null;
+  let playing = false;
+  let playStart = 0;
+  let playFrom = 0;
+
+  const stopPlaying = () => { playing = false; play.textContent = 'Play'; };
+  const setMotionEnabled = (on) => {
+    slider.disabled = !on;
+    play.disabled = !on;
+    bar.classList.toggle('disabled', !on);
+  };
+
+  function showState(id) {
+    const n = nodeById.get(id);
+    const state = data.states[String(id)];
+    const lines = [`node ${id}${graph.start === id ? ' (start)' : ''}: ${n.feasible ? 'feasible' : 'infeasible'}` +
+      `${n.reachable ? ', reachable' : ''}`, `CF: ${cfText(n.cf)}`,
+      `DOF: ${n.dof === null || n.dof === undefined ? '?' : n.dof}`];
+    if (n.reason) lines.push(`reason: ${n.reason}`);
+    if (n.message) lines.push(n.message);
+    if (state) {
+      if (state.q) lines.push(`q = ${fmtVec(state.q)}`);
+      else lines.push('no joint vector: A is shown alone at its configuration');
+      scene.setPoses(state.bodies, !state.q);
+      scene.setContacts(state.contacts);
+      lines.push(`${(state.contacts || []).length} elementary contacts (red: points, arrows: normals B -> A)`);
+    } else {
+      lines.push('no configuration to show');
+      scene.setContacts([]);
+    }
+    info.textContent = lines.join('\n');
+    scene.render();
+  }
+
+  function setFrame(k) {
+    if (!motion) return;
+    const frames = motion.frames;
+    k = Math.max(0, Math.min(frames.length - 1, k));
+    const f = frames[k];
+    scene.setPoses(f.bodies, false);
+    scene.setContacts(f.contacts);
+    slider.value = String(k);
+    api.frame = k;
+    const step = f.step === undefined ? k : f.step;
+    label.textContent = `frame ${k + 1}/${frames.length} (step ${step}), phase ${f.phase}: ${cfText(f.cf)}`;
+    scene.render();
+  }
+
+  function selectNode(id) {
+    if (!nodeById.has(id)) throw new Error(`viewer: no node ${id}`);
+    stopPlaying();
+    motion = null;
+    setMotionEnabled(false);
+    label.textContent = 'click a feasible arc to play its motion';
+    api.selection = { kind: 'node', id };
+    api.frame = -1;
+    graphView.select('node', id);
+    showState(id);
+  }
+
+  function selectArc(index) {
+    const a = graph.arcs[index];
+    if (!a) throw new Error(`viewer: no arc ${index}`);
+    stopPlaying();
+    api.selection = { kind: 'arc', index };
+    graphView.select('arc', index);
+    const lines = [`arc ${a.from} -> ${a.to}: ${a.status}${a.reachable ? ', reachable' : ''}`];
+    if (a.reason) lines.push(`reason: ${a.reason}`);
+    if (a.message) lines.push(a.message);
+    if (a.motion === null || a.motion === undefined || !data.motions[a.motion]) {
+      motion = null;
+      setMotionEnabled(false);
+      lines.push('no witness motion');
+      label.textContent = 'this arc has no witness motion';
+      info.textContent = lines.join('\n');
+      if (data.states[String(a.from)]) showStateQuiet(a.from);
+      return;
+    }
+    motion = data.motions[a.motion];
+    lines.push(`witness motion: ${motion.frames.length} frames` +
+      (motion.num_steps && motion.num_steps !== motion.frames.length ? ` of ${motion.num_steps} steps` : ''));
+    info.textContent = lines.join('\n');
+    slider.max = String(motion.frames.length - 1);
+    setMotionEnabled(true);
+    setFrame(0);
+    startPlaying();
+  }
+
+  function showStateQuiet(id) {
+    const state = data.states[String(id)];
+    scene.setPoses(state.bodies, !state.q);
+    scene.setContacts(state.contacts);
+    scene.render();
+  }
+
+  function startPlaying() {
+    if (!motion) return;
+    if (Number(slider.value) >= motion.frames.length - 1) setFrame(0);
+    playing = true;
+    play.textContent = 'Pause';
+    playStart = performance.now();
+    playFrom = Number(slider.value);
+    requestAnimationFrame(tick);
+  }
+
+  function tick(now) {
+    if (!playing || !motion) return;
+    // The whole motion in about 5 s, whatever its number of frames.
+    const fps = Math.max(motion.frames.length / 5, 10);
+    const k = playFrom + Math.floor(((now - playStart) / 1000) * fps);
+    setFrame(k);
+    if (k >= motion.frames.length - 1) { stopPlaying(); return; }
+    requestAnimationFrame(tick);
+  }
+
+  $('view-all').addEventListener('click', () => scene.view('all'));
+  $('view-parts').addEventListener('click', () => scene.view('parts'));
+  play.addEventListener('click', () => (playing ? stopPlaying() : startPlaying()));
+  slider.addEventListener('input', () => { stopPlaying(); setFrame(Number(slider.value)); });
+
+  const graphView = drawGraph($('graph'), graph, { onNode: selectNode, onArc: selectArc, onHover });
+  drawLegend($('legend'));
+
+  Object.assign(api, { selectNode, selectArc, setFrame, stop: stopPlaying, view: (w) => scene.view(w) });
+  const first = graph.start ?? graph.nodes.find((n) => data.states[String(n.id)])?.id;
+  if (first !== undefined && first !== null) selectNode(first);
+  scene.view('all');
+  api.ready = true;
+  document.body.dataset.ready = '1';
+}
+
+try {
+  main();
+} catch (e) {
+  api.errors.push(String(e && e.message ? e.message : e));
+  console.error(e);
+}

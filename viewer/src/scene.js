@@ -1,0 +1,206 @@
+// The 3-D view: the robot's collision geometry, A, B and the obstacles, posed from the data's
+// per-state and per-frame body poses (base frame, z up), with contact points and normals.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+const KIND_COLORS = {
+  link: 0xe8862a,
+  A: 0x2f6fd6,
+  B: 0xb9a27a,
+  obstacle: 0x8e959e,
+};
+
+// [x, y, z, qw, qx, qy, qz] -> position and quaternion of an Object3D.
+function applyPose(object, pose) {
+  object.position.set(pose[0], pose[1], pose[2]);
+  object.quaternion.set(pose[4], pose[5], pose[6], pose[3]);
+}
+
+function makeGeometry(mesh) {
+  const indexed = new THREE.BufferGeometry();
+  indexed.setAttribute('position', new THREE.Float32BufferAttribute(mesh.vertices, 3));
+  indexed.setIndex(mesh.triangles);
+  const flat = indexed.toNonIndexed();
+  flat.computeVertexNormals();
+  return { flat, edges: new THREE.EdgesGeometry(indexed, 25) };
+}
+
+export class Scene {
+  constructor(canvas, data) {
+    THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+    this.canvas = canvas;
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xf7f8fa);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.enableDamping = false;
+    this.controls.addEventListener('change', () => this.render());
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(3, -2, 6);
+    this.scene.add(sun);
+    const fill = new THREE.DirectionalLight(0xffffff, 0.6);
+    fill.position.set(-4, 3, 2);
+    this.scene.add(fill);
+
+    const geometries = {};
+    for (const [name, mesh] of Object.entries(data.meshes)) geometries[name] = makeGeometry(mesh);
+    this.bodies = new Map();
+    for (const body of data.bodies) {
+      const group = new THREE.Group();
+      group.name = body.name;
+      const color = KIND_COLORS[body.kind] ?? 0x999999;
+      // A is see-through a little, so that contacts under it show.
+      const opacity = { A: 0.8, B: 0.92, obstacle: 0.92 }[body.kind] ?? 1.0;
+      const material = new THREE.MeshStandardMaterial({ color, roughness: 0.65, metalness: 0.05,
+        transparent: true, opacity });
+      const edgeMaterial = new THREE.LineBasicMaterial({ color: 0x333333, transparent: true, opacity: 0.35 });
+      for (const shape of body.shapes) {
+        const g = geometries[shape.mesh];
+        if (!g) throw new Error(`body ${body.name}: unknown mesh ${shape.mesh}`);
+        const holder = new THREE.Group();
+        applyPose(holder, shape.pose);
+        holder.add(new THREE.Mesh(g.flat, material));
+        holder.add(new THREE.LineSegments(g.edges, edgeMaterial));
+        group.add(holder);
+      }
+      if (body.pose) applyPose(group, body.pose);
+      this.scene.add(group);
+      this.bodies.set(body.name, { group, material, kind: body.kind, rest: body.pose });
+    }
+
+    this.bounds = new THREE.Box3();
+    for (const b of this.bodies.values()) this.bounds.expandByObject(b.group);
+    if (this.bounds.isEmpty()) this.bounds.set(new THREE.Vector3(-1, -1, 0), new THREE.Vector3(1, 1, 1));
+    const size = this.bounds.getSize(new THREE.Vector3());
+    this.extent = Math.max(size.x, size.y, size.z, 0.1);
+
+    // The floor grid in the base frame's xy plane.
+    const grid = new THREE.GridHelper(Math.ceil(this.extent * 2), Math.ceil(this.extent * 2) * 4,
+      0xb8bcc4, 0xdfe2e7);
+    grid.rotation.x = Math.PI / 2;
+    this.scene.add(grid);
+    this.scene.add(new THREE.AxesHelper(0.3));
+
+    // Contact size from A's size (the paper's figures draw normals about A's size).
+    let aSize = 0.1;
+    const a = [...this.bodies.values()].find((b) => b.kind === 'A');
+    if (a) {
+      const box = new THREE.Box3().setFromObject(a.group);
+      if (!box.isEmpty()) aSize = box.getSize(new THREE.Vector3()).length();
+    }
+    this.normalLength = Math.max(0.8 * aSize, 0.02);
+    this.pointRadius = Math.max(0.035 * aSize, 0.003);
+    this.contacts = new THREE.Group();
+    this.scene.add(this.contacts);
+    this.pointGeometry = new THREE.SphereGeometry(this.pointRadius, 16, 12);
+    this.pointMaterial = new THREE.MeshBasicMaterial({ color: 0xd0021b, depthTest: false });
+    this.headLength = 0.25 * this.normalLength;
+    this.shaftLength = this.normalLength - this.headLength;
+    this.shaftGeometry = new THREE.CylinderGeometry(0.3 * this.pointRadius, 0.3 * this.pointRadius,
+      this.shaftLength, 10);
+    this.headGeometry = new THREE.ConeGeometry(0.9 * this.pointRadius, this.headLength, 14);
+    this.arrowMaterial = new THREE.MeshBasicMaterial({ color: 0xd0021b, depthTest: false });
+
+    this.resize();
+    this.fitCamera();
+    new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
+  }
+
+  // Looks at `box` (default: the whole scene) from the front right, so that its bounding
+  // sphere fills the view.
+  // The box around every visible body as posed now.
+  currentBounds() {
+    const box = new THREE.Box3();
+    for (const b of this.bodies.values()) if (b.group.visible) box.expandByObject(b.group);
+    return box.isEmpty() ? this.bounds : box;
+  }
+
+  fitCamera(box = this.currentBounds()) {
+    const center = box.getCenter(new THREE.Vector3());
+    const r = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 0.05);
+    const dir = new THREE.Vector3(1.0, -1.35, 0.75).normalize();
+    const vfov = THREE.MathUtils.degToRad(this.camera.fov);
+    const hfov = 2 * Math.atan(Math.tan(vfov / 2) * Math.max(this.camera.aspect, 0.2));
+    const distance = (1.05 * r) / Math.sin(Math.min(vfov, hfov) / 2);
+    this.camera.position.copy(center).addScaledVector(dir, distance);
+    this.camera.near = distance / 100;
+    this.camera.far = distance * 50;
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(center);
+    this.controls.update();
+  }
+
+  // The box around A (where it is now) and B, with a margin: the close-up of the paper's
+  // contact figures.
+  partsBox() {
+    const box = new THREE.Box3();
+    for (const b of this.bodies.values()) {
+      if ((b.kind === 'A' || b.kind === 'B') && b.group.visible) box.expandByObject(b.group);
+    }
+    return box.isEmpty() ? this.bounds : box;
+  }
+
+  view(which) {
+    this.fitCamera(which === 'parts' ? this.partsBox() : this.currentBounds());
+    this.render();
+  }
+
+  resize() {
+    const parent = this.canvas.parentElement;
+    const w = Math.max(1, parent.clientWidth);
+    const h = Math.max(1, parent.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    if (this.controls) this.render();
+  }
+
+  // poses: {body name: pose}; bodies of the robot missing from it are drawn as ghosts.
+  setPoses(poses, ghostMissingLinks) {
+    for (const [name, b] of this.bodies) {
+      const pose = poses[name];
+      if (pose) {
+        applyPose(b.group, pose);
+        b.group.visible = true;
+        if (b.kind === 'link') b.material.opacity = 1.0;
+        if (b.kind === 'A') b.material.opacity = 0.8;
+      } else if (b.kind === 'link' || b.kind === 'A') {
+        b.material.opacity = ghostMissingLinks ? 0.18 : 1.0;
+        if (b.kind === 'A' && ghostMissingLinks) b.group.visible = false;
+      }
+    }
+  }
+
+  setContacts(contacts) {
+    this.contacts.clear();
+    for (const c of contacts || []) {
+      const p = new THREE.Vector3(...c.point);
+      const n = new THREE.Vector3(...c.normal).normalize();
+      const dot = new THREE.Mesh(this.pointGeometry, this.pointMaterial);
+      dot.position.copy(p);
+      dot.renderOrder = 10;
+      this.contacts.add(dot);
+      // The normal from B into A: a shaft and a head along n, drawn over everything like
+      // the contact figures of the paper.
+      const arrow = new THREE.Group();
+      const shaft = new THREE.Mesh(this.shaftGeometry, this.arrowMaterial);
+      shaft.position.y = 0.5 * this.shaftLength;
+      const head = new THREE.Mesh(this.headGeometry, this.arrowMaterial);
+      head.position.y = this.shaftLength + 0.5 * this.headLength;
+      shaft.renderOrder = head.renderOrder = 10;
+      arrow.add(shaft, head);
+      arrow.position.copy(p);
+      arrow.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), n);
+      this.contacts.add(arrow);
+    }
+  }
+
+  render() {
+    this.renderer.render(this.scene, this.camera);
+  }
+}

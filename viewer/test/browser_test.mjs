@@ -1,0 +1,357 @@
+// The viewer's browser test: writes a real viewer.html (the page generator, test data), opens
+// it from file:// in headless Chromium through chromedriver (WebDriver, Node's standard library
+// only), clicks a node and an arc at their positions, and checks by screenshot that the 3-D
+// scene and the graph rendered and that the page logged no error.
+//   node browser_test.mjs --page-generator EXE --out DIR [--keep-screenshots]
+// Exit codes: 0 passed, 1 failed, 77 skipped (chromium or chromedriver not installed).
+// Environment: CHROMIUM, CHROMEDRIVER override the executables.
+
+import { spawn, spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import http from 'node:http';
+import net from 'node:net';
+import { tmpdir } from 'node:os';
+import { delimiter, join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { inflateSync } from 'node:zlib';
+
+const SKIP = 77;
+
+function arg(name) {
+  const i = process.argv.indexOf(name);
+  return i >= 0 ? process.argv[i + 1] : undefined;
+}
+
+function which(names) {
+  for (const name of names) {
+    if (!name) continue;
+    if (name.includes('/')) { if (existsSync(name)) return name; continue; }
+    for (const dir of (process.env.PATH || '').split(delimiter)) {
+      const p = join(dir, name);
+      if (existsSync(p)) return p;
+    }
+  }
+  return null;
+}
+
+function fail(message) {
+  console.error(`browser_test: FAILED: ${message}`);
+  throw new Error(message);
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+function freePort() {
+  return new Promise((res, rej) => {
+    const s = net.createServer();
+    s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => res(port)); });
+    s.on('error', rej);
+  });
+}
+
+// One WebDriver request; resolves to the response's `value`.
+function request(port, method, path, body) {
+  return new Promise((res, rej) => {
+    const data = body === undefined ? undefined : JSON.stringify(body);
+    const req = http.request({ host: '127.0.0.1', port, method, path,
+      headers: data ? { 'Content-Type': 'application/json', 'Content-Length': Buffer.byteLength(data) } : {} },
+    (response) => {
+      const chunks = [];
+      response.on('data', (c) => chunks.push(c));
+      response.on('end', () => {
+        let parsed;
+        try { parsed = JSON.parse(Buffer.concat(chunks).toString('utf8')); } catch (e) {
+          rej(new Error(`${method} ${path}: not JSON (${response.statusCode})`)); return;
+        }
+        if (response.statusCode >= 400 || (parsed.value && parsed.value.error)) {
+          rej(new Error(`${method} ${path}: ${JSON.stringify(parsed.value).slice(0, 400)}`));
+        } else {
+          res(parsed.value);
+        }
+      });
+    });
+    req.on('error', rej);
+    req.setTimeout(60000, () => req.destroy(new Error(`${method} ${path}: timed out`)));
+    if (data) req.write(data);
+    req.end();
+  });
+}
+
+// ---- PNG decoding (8-bit RGB or RGBA, not interlaced: what Chromium's screenshots are) ----
+
+export function decodePng(buffer) {
+  const signature = Buffer.from([137, 80, 78, 71, 13, 10, 26, 10]);
+  if (!buffer.subarray(0, 8).equals(signature)) throw new Error('not a PNG');
+  let offset = 8;
+  let width = 0, height = 0, colorType = 0, bitDepth = 0, interlace = 0;
+  const idat = [];
+  while (offset < buffer.length) {
+    const length = buffer.readUInt32BE(offset);
+    const type = buffer.toString('ascii', offset + 4, offset + 8);
+    const data = buffer.subarray(offset + 8, offset + 8 + length);
+    if (type === 'IHDR') {
+      width = data.readUInt32BE(0); height = data.readUInt32BE(4);
+      bitDepth = data[8]; colorType = data[9]; interlace = data[12];
+    } else if (type === 'IDAT') {
+      idat.push(data);
+    } else if (type === 'IEND') {
+      break;
+    }
+    offset += 12 + length;
+  }
+  if (bitDepth !== 8 || (colorType !== 2 && colorType !== 6) || interlace !== 0) {
+    throw new Error(`unsupported PNG: depth ${bitDepth}, colour type ${colorType}, interlace ${interlace}`);
+  }
+  const channels = colorType === 6 ? 4 : 3;
+  const raw = inflateSync(Buffer.concat(idat));
+  const stride = width * channels;
+  const out = Buffer.alloc(width * height * 4);
+  const prev = Buffer.alloc(stride);
+  const cur = Buffer.alloc(stride);
+  for (let y = 0; y < height; ++y) {
+    const base = y * (stride + 1);
+    const filter = raw[base];
+    for (let x = 0; x < stride; ++x) {
+      const v = raw[base + 1 + x];
+      const a = x >= channels ? cur[x - channels] : 0;
+      const b = prev[x];
+      const c = x >= channels ? prev[x - channels] : 0;
+      let r;
+      switch (filter) {
+        case 0: r = v; break;
+        case 1: r = v + a; break;
+        case 2: r = v + b; break;
+        case 3: r = v + ((a + b) >> 1); break;
+        case 4: {
+          const p = a + b - c;
+          const pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c);
+          r = v + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+          break;
+        }
+        default: throw new Error(`bad PNG filter ${filter}`);
+      }
+      cur[x] = r & 255;
+    }
+    for (let x = 0; x < width; ++x) {
+      out[(y * width + x) * 4] = cur[x * channels];
+      out[(y * width + x) * 4 + 1] = cur[x * channels + 1];
+      out[(y * width + x) * 4 + 2] = cur[x * channels + 2];
+      out[(y * width + x) * 4 + 3] = channels === 4 ? cur[x * channels + 3] : 255;
+    }
+    cur.copy(prev);
+  }
+  return { width, height, pixels: out };
+}
+
+// Statistics of a rectangle (device pixels): the share of pixels that differ from its most
+// common colour, and counts of pixels of given hues.
+function analyse(image, rect) {
+  const x0 = Math.max(0, Math.round(rect.x)), y0 = Math.max(0, Math.round(rect.y));
+  const x1 = Math.min(image.width, Math.round(rect.x + rect.width));
+  const y1 = Math.min(image.height, Math.round(rect.y + rect.height));
+  const histogram = new Map();
+  for (let y = y0; y < y1; ++y) {
+    for (let x = x0; x < x1; ++x) {
+      const i = (y * image.width + x) * 4;
+      const key = (image.pixels[i] << 16) | (image.pixels[i + 1] << 8) | image.pixels[i + 2];
+      histogram.set(key, (histogram.get(key) || 0) + 1);
+    }
+  }
+  let background = 0, most = -1;
+  for (const [k, n] of histogram) if (n > most) { most = n; background = k; }
+  const br = background >> 16, bg = (background >> 8) & 255, bb = background & 255;
+  let differing = 0, orange = 0, blue = 0, red = 0;
+  for (let y = y0; y < y1; ++y) {
+    for (let x = x0; x < x1; ++x) {
+      const i = (y * image.width + x) * 4;
+      const r = image.pixels[i], g = image.pixels[i + 1], b = image.pixels[i + 2];
+      if (Math.abs(r - br) + Math.abs(g - bg) + Math.abs(b - bb) > 30) ++differing;
+      if (r > g + 25 && g > b + 15 && r > 120) ++orange;  // the robot's links
+      if (b > r + 50 && b > g + 15) ++blue;               // A; reachable nodes and arcs
+      if (r > g + 80 && r > b + 80) ++red;                // infeasible; contacts
+    }
+  }
+  const area = Math.max(1, (x1 - x0) * (y1 - y0));
+  return { area, distinct: histogram.size, differing: differing / area, orange, blue, red };
+}
+
+function changedShare(a, b, rect) {
+  const x0 = Math.round(rect.x), y0 = Math.round(rect.y);
+  const x1 = Math.min(a.width, Math.round(rect.x + rect.width));
+  const y1 = Math.min(a.height, Math.round(rect.y + rect.height));
+  let changed = 0;
+  for (let y = y0; y < y1; ++y) {
+    for (let x = x0; x < x1; ++x) {
+      const i = (y * a.width + x) * 4;
+      if (Math.abs(a.pixels[i] - b.pixels[i]) + Math.abs(a.pixels[i + 1] - b.pixels[i + 1]) +
+          Math.abs(a.pixels[i + 2] - b.pixels[i + 2]) > 30) ++changed;
+    }
+  }
+  return changed / Math.max(1, (x1 - x0) * (y1 - y0));
+}
+
+async function main() {
+  const generator = arg('--page-generator');
+  const out = resolve(arg('--out') || join(tmpdir(), 'cfverify-viewer-browser-test'));
+  if (!generator) { console.error('usage: browser_test.mjs --page-generator EXE --out DIR'); return 2; }
+  const chromium = which([process.env.CHROMIUM, 'chromium', 'chromium-browser']);
+  const chromedriver = which([process.env.CHROMEDRIVER, 'chromedriver']);
+  if (!chromium || !chromedriver) {
+    console.log(`browser_test: SKIPPED: ${!chromium ? 'chromium' : 'chromedriver'} not installed ` +
+      '(Debian packages chromium and chromium-driver; scripts/install-deps.sh installs them)');
+    return SKIP;
+  }
+  rmSync(out, { recursive: true, force: true });
+  mkdirSync(out, { recursive: true });
+  const gen = spawnSync(generator, [out], { encoding: 'utf8' });
+  if (gen.status !== 0) fail(`page generator: ${gen.stderr || gen.error}`);
+  const page = join(out, 'viewer.html');
+  if (!existsSync(page)) fail(`the generator wrote no ${page}`);
+
+  const port = await freePort();
+  const driver = spawn(chromedriver, [`--port=${port}`], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let driverLog = '';
+  driver.stdout.on('data', (d) => { driverLog += d; });
+  driver.stderr.on('data', (d) => { driverLog += d; });
+  const profile = mkdtempSync(join(tmpdir(), 'cfverify-chromium-'));
+  let session = null;
+  try {
+    for (let i = 0; ; ++i) {
+      try { const s = await request(port, 'GET', '/status'); if (s.ready) break; } catch (e) { /* starting */ }
+      if (i > 100) fail(`chromedriver did not start: ${driverLog}`);
+      await sleep(100);
+    }
+    const caps = {
+      capabilities: { alwaysMatch: {
+        browserName: 'chrome',
+        'goog:chromeOptions': {
+          binary: chromium,
+          args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+            '--disable-component-update', '--no-first-run', `--user-data-dir=${profile}`,
+            '--window-size=1400,900', '--hide-scrollbars', '--force-device-scale-factor=1'],
+        },
+        'goog:loggingPrefs': { browser: 'ALL' },
+      } },
+    };
+    session = (await request(port, 'POST', '/session', caps)).sessionId;
+    const s = (path) => `/session/${session}${path}`;
+    const run = (script, args = []) => request(port, 'POST', s('/execute/sync'), { script, args });
+    const find = async (css) => {
+      const e = await request(port, 'POST', s('/element'), { using: 'css selector', value: css });
+      return Object.values(e)[0];
+    };
+    const click = async (css) => request(port, 'POST', s(`/element/${await find(css)}/click`), {});
+    const screenshot = async (name) => {
+      const png = Buffer.from(await request(port, 'GET', s('/screenshot')), 'base64');
+      writeFileSync(join(out, name), png);
+      return decodePng(png);
+    };
+    const rects = () => run(`const r = (id) => { const b = document.getElementById(id).getBoundingClientRect();
+        const d = window.devicePixelRatio || 1; return {x: b.x * d, y: b.y * d, width: b.width * d, height: b.height * d}; };
+      return {graph: r('graph'), scene: r('scene')};`);
+    const logs = [];
+    const readLog = async () => {
+      const entries = await request(port, 'POST', s('/se/log'), { type: 'browser' });
+      logs.push(...entries);
+    };
+
+    await request(port, 'POST', s('/url'), { url: pathToFileURL(page).href });
+    for (let i = 0; ; ++i) {
+      const state = await run(`const v = window.cfverifyViewer;
+        return {ready: document.body.dataset.ready === '1', errors: v ? v.errors : ['no viewer object']};`);
+      if (state.errors.length) fail(`the page reported errors: ${state.errors.join('; ')}`);
+      if (state.ready) break;
+      if (i > 200) fail('the page did not become ready within 20 s');
+      await sleep(100);
+    }
+    const areas = await rects();
+    const checks = [];
+    const check = (ok, what) => { checks.push({ ok, what }); console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); };
+
+    // 1. A node: the robot in that state.
+    await click('[data-node="1"]');
+    const afterNode = await run('return window.cfverifyViewer.selection;');
+    check(afterNode && afterNode.kind === 'node' && afterNode.id === 1, `click on node 1 selected it (${JSON.stringify(afterNode)})`);
+    await sleep(300);
+    const nodeShot = await screenshot('node.png');
+    const graphStats = analyse(nodeShot, areas.graph);
+    const sceneStats = analyse(nodeShot, areas.scene);
+    console.log(`graph area: ${JSON.stringify(graphStats)}`);
+    console.log(`scene area: ${JSON.stringify(sceneStats)}`);
+    check(graphStats.differing > 0.01 && graphStats.distinct > 20, 'the graph area is not blank');
+    check(graphStats.blue > 500 && graphStats.red > 50, 'the graph shows reachable (blue) and infeasible (red) elements');
+    check(sceneStats.differing > 0.05 && sceneStats.distinct > 200, 'the scene area is not blank');
+    check(sceneStats.orange > 2000, 'the scene shows the robot (its orange links)');
+    check(sceneStats.blue > 100, 'the scene shows A (blue)');
+    check(sceneStats.red > 20, 'the scene shows contact points and normals (red)');
+
+    // An infeasible node: A alone at its configuration, the robot as a ghost.
+    await click('[data-node="3"]');
+    const ghost = await run(`return {selection: window.cfverifyViewer.selection,
+      info: document.getElementById('info').textContent};`);
+    check(ghost.selection.id === 3 && /infeasible/.test(ghost.info) && /no joint vector/.test(ghost.info),
+      'the infeasible node shows its reason and A alone');
+
+    // 2. A feasible arc: its witness motion plays with the slider.
+    await click('[data-arc="0"]');
+    const afterArc = await run(`const v = window.cfverifyViewer;
+      return {selection: v.selection, slider: !document.getElementById('slider').disabled,
+              max: Number(document.getElementById('slider').max)};`);
+    check(afterArc.selection && afterArc.selection.kind === 'arc' && afterArc.selection.index === 0 &&
+      afterArc.slider && afterArc.max > 10, `click on arc 0 -> 1 loaded its motion (${JSON.stringify(afterArc)})`);
+    let frame = 0;
+    for (let i = 0; i < 300 && frame < afterArc.max; ++i) {
+      await sleep(100);
+      frame = await run('return window.cfverifyViewer.frame;');
+    }
+    check(frame === afterArc.max, `the motion played to its last frame (${frame} of ${afterArc.max})`);
+    const arcShot = await screenshot('arc.png');
+    const arcScene = analyse(arcShot, areas.scene);
+    check(arcScene.orange > 2000 && arcScene.differing > 0.05, 'the scene still renders at the end of the motion');
+    const moved = changedShare(nodeShot, arcShot, areas.scene);
+    check(moved > 0.002, `the robot moved between the node and the motion's end (${(100 * moved).toFixed(2)} % of the scene changed)`);
+
+    // 3. The infeasible arc and the slider.
+    await click('[data-arc="1"]');
+    const infeasible = await run(`return {selection: window.cfverifyViewer.selection,
+      slider: document.getElementById('slider').disabled, info: document.getElementById('info').textContent};`);
+    check(infeasible.selection.index === 1 && infeasible.slider && /infeasible/.test(infeasible.info),
+      'the infeasible arc shows its reason and no motion');
+    // The picture for the docs: the first arc's motion at its first frame (four contacts),
+    // the pointer moved off the graph so that no tooltip covers it.
+    await click('[data-arc="0"]');
+    await run('window.cfverifyViewer.stop(); window.cfverifyViewer.setFrame(0);');
+    await request(port, 'POST', s('/actions'), { actions: [{ type: 'pointer', id: 'mouse',
+      parameters: { pointerType: 'mouse' },
+      actions: [{ type: 'pointerMove', duration: 0, x: 2, y: 2, origin: 'viewport' }] }] });
+    await sleep(200);
+    await screenshot('viewer.png');
+    // The close-up of A and B, where the contacts are (the paper's Figs. 4 and 8).
+    await click('#view-parts');
+    await sleep(200);
+    const closeUp = analyse(await screenshot('viewer-contacts.png'), areas.scene);
+    check(closeUp.blue > 20000 && closeUp.red > 1000,
+      `the close-up shows A (${closeUp.blue} blue pixels) and its contacts (${closeUp.red} red)`);
+
+    await readLog();
+    const errors = logs.filter((e) => e.level === 'SEVERE');
+    for (const e of logs) console.log(`browser log ${e.level}: ${e.message}`);
+    check(errors.length === 0, `the browser logged no error (${errors.length} SEVERE entries)`);
+    const pageErrors = await run('return window.cfverifyViewer.errors;');
+    check(pageErrors.length === 0, `the page caught no error (${pageErrors.join('; ')})`);
+
+    const failed = checks.filter((c) => !c.ok);
+    console.log(`${checks.length - failed.length} passed, ${failed.length} failed`);
+    console.log(`screenshots: ${out}/node.png, arc.png, viewer.png, viewer-contacts.png`);
+    return failed.length ? 1 : 0;
+  } finally {
+    if (session) await request(port, 'DELETE', `/session/${session}`).catch(() => {});
+    driver.kill('SIGTERM');
+    rmSync(profile, { recursive: true, force: true });
+  }
+}
+
+main().then((code) => process.exit(code), (e) => {
+  console.error(`browser_test: ${e.stack || e}`);
+  process.exit(1);
+});

@@ -13,3 +13,12 @@ target_compile_definitions(bench_robot PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DAT
 add_executable(bench_control bench_control.cc)
 target_link_libraries(bench_control PRIVATE cfverify::control benchmark::benchmark)
 target_compile_definitions(bench_control PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+
+add_executable(bench_verify bench_verify.cc)
+target_link_libraries(bench_verify PRIVATE cfverify::verify cfverify::scenario cfverify::graph
+                                           benchmark::benchmark)
+target_compile_definitions(bench_verify PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+
+add_executable(bench_graph bench_graph.cc)
+target_link_libraries(bench_graph PRIVATE cfverify::graph cfverify::control benchmark::benchmark)
+target_compile_definitions(bench_graph PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")

@@ -109,11 +109,25 @@ expect urdf_missing_mesh nonzero 'nowhere.stl' -- "$bin" robot --urdf "$tmp/miss
 expect urdf_no_chain nonzero 'link_6|chain|no_such_link' -- \
   "$bin" fk --urdf "$kuka" --tip no_such_link --q "0 0 0 0 0 0"
 
-# demo: writes its output atomically and says what it did
-expect demo_runs 0 'contact analysis' -- "$bin" demo -o "$tmp/demo"
-expect demo_output 0 'cfverify.contact-demo/1' -- cat "$tmp/demo/contacts.json"
-expect demo_no_temporaries 0 '^contacts.json$' -- ls -A "$tmp/demo"
-expect demo_unwritable nonzero 'cannot create' -- "$bin" demo -o /proc/cfverify-demo
+# demo: verifies the bundled scenarios, writes their result directories, says where
+expect demo_runs 0 'output in' -- "$bin" demo -o "$tmp/demo"
+expect demo_peg_result 0 'cfverify.result/1' -- cat "$tmp/demo/peg_in_hole/result.json"
+expect demo_corner_result 0 'cfverify.result/1' -- cat "$tmp/demo/cube_in_corner/result.json"
+expect demo_corner_blocked 0 "hits obstacle 'plate'" -- cat "$tmp/demo/cube_in_corner/result.json"
+expect demo_svg 0 '<svg' -- cat "$tmp/demo/cube_in_corner/graph.svg"
+expect demo_no_temporaries 0 '^none$' -- bash -c "ls -A '$tmp/demo' '$tmp/demo/peg_in_hole' | grep -q '^\\.' || echo none"
+expect demo_json 0 '"feasible_arcs"' -- "$bin" demo -o "$tmp/demo2" --json
+# verify and relax on the corner scenario (a plate blocks states 2 and 3)
+corner=$data/scenarios/cube_in_corner.yaml
+expect verify_corner 0 '"reachable"' -- "$bin" verify "$corner" -o "$tmp/v" --json
+expect verify_corner_csv 0 '^step,phase,' -- bash -c "head -n 1 '$tmp'/v/arcs/*.csv | sort -u"
+expect verify_threads_identical 0 '^same$' -- bash -c "'$bin' verify '$corner' -o '$tmp/v1' --threads 1 2>/dev/null && '$bin' verify '$corner' -o '$tmp/v2' --threads 2 2>/dev/null && cmp -s '$tmp/v1/result.json' '$tmp/v2/result.json' && echo same"
+expect verify_no_scenario nonzero 'no such scenario file' -- "$bin" verify "$tmp/none.yaml" -o "$tmp/v3"
+expect relax_ok 0 'feasible' -- "$bin" relax "$corner" --from 0 --to 1 -o "$tmp/a.csv"
+expect relax_csv 0 '^step,phase,' -- head -n 1 "$tmp/a.csv"
+expect relax_reversed nonzero 'use --from 0 --to 1' -- "$bin" relax "$corner" --from 1 --to 0
+expect relax_blocked nonzero 'infeasible' -- "$bin" relax "$corner" --from 0 --to 2
+expect demo_unwritable nonzero 'cannot create the folder' -- "$bin" demo -o /proc/cfverify-demo
 
 # ---- graph: the contact state graph file (docs/graph.md) ----
 graphs=$data/graphs/test

@@ -1,23 +1,24 @@
-// cfverify demo: runs a bundled scenario end to end with no other argument.
-//
-// What exists so far is the geometry and contact layers, so the demo analyses the contacts
-// of the bundled scenes (data/scenes/contact_demo.json) and says so; it claims no
-// verification under manipulator constraints.
+// cfverify demo [-o OUTDIR]: runs the bundled scenarios end to end with no other argument:
+// for each, the contact state graph is read (or generated), every node and arc is verified for
+// the Kuka 361 holding A, and the result directory is written to OUTDIR/NAME
+// (docs/verification.md). Says where its output is.
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
-#include "cfverify/common/pose.h"
-#include "cfverify/contact/contact_detector.h"
-#include "cfverify/contact/contact_json.h"
-#include "cfverify/io/atomic_file.h"
+#include "cfverify/verify/verify.h"
 #include "cli.h"
-#include "part_spec.h"
+#include "progress.h"
+#include "scenario_run.h"
 
 namespace cfverify::cli {
 namespace {
@@ -30,74 +31,102 @@ fs::path DataDir() {
   return CFVERIFY_DATA_DIR;
 }
 
-nlohmann::json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(ErrorCode::kFileNotFound, StrCat(path.string(), ": no such file"));
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kParseError, StrCat(path.string(), ": ", e.what()));
-  }
-}
+// The bundled scenarios the demo runs, in order (data/scenarios/NAME.yaml).
+struct DemoScenario {
+  const char* name;
+  const char* what;
+};
+constexpr DemoScenario kDemoScenarios[] = {
+    {"peg_in_hole", "the AGH square peg held by the Kuka 361, its block on a table"},
+    {"cube_in_corner", "a cube held by the Kuka 361 in a corner, a plate blocking some states"},
+};
 
-// Resolves a part spec of the scene file: mesh paths are relative to the file's folder.
-std::string ResolvePart(const std::string& spec, const fs::path& folder) {
-  if (spec.rfind("box:", 0) == 0 || fs::path(spec).is_absolute()) return spec;
-  return (folder / spec).lexically_normal().string();
+struct Counts {
+  int nodes = 0, feasible_nodes = 0, arcs = 0, feasible_arcs = 0, infeasible_arcs = 0;
+};
+
+Counts Count(const verify::VerifyResult& r) {
+  Counts c;
+  c.nodes = static_cast<int>(r.nodes.size());
+  for (const auto& n : r.nodes) c.feasible_nodes += n.feasible;
+  c.arcs = static_cast<int>(r.arcs.size());
+  for (const auto& a : r.arcs) {
+    c.feasible_arcs += a.status == verify::ArcStatus::kFeasible;
+    c.infeasible_arcs += a.status == verify::ArcStatus::kInfeasible;
+  }
+  return c;
 }
 
 }  // namespace
 
 void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
   auto out_dir = std::make_shared<std::string>("cfverify-demo");
-  CLI::App* cmd = app.add_subcommand("demo", "Run the bundled demo scenario end to end");
+  auto threads = std::make_shared<std::optional<int>>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "Verify the bundled scenarios end to end (Kuka 361 with the AGH peg and its block; a cube "
+      "in a corner) and write their result directories");
   cmd->add_option("-o,--output", *out_dir, "Output folder (created if missing)");
+  cmd->add_option("--threads", *threads, "Threads, 0 = every core (default: the scenario's)");
   AddJsonFlag(*cmd, ctx);
-  cmd->callback([out_dir, &ctx] {
-    const fs::path scene_file = DataDir() / "scenes" / "contact_demo.json";
-    const nlohmann::json scenes = ReadJson(scene_file);
-    const fs::path folder = scene_file.parent_path();
-
-    nlohmann::json results = nlohmann::json::array();
+  cmd->callback([out_dir, threads, &ctx] {
+    const auto t0 = std::chrono::steady_clock::now();
     std::ostream& log = ctx.json ? std::cerr : std::cout;
-    log << "cfverify demo: contact analysis of the bundled scenes in " << scene_file.string()
-        << "\n(verification under manipulator constraints is not implemented yet: this demo "
-           "only detects and classifies contacts)\n\n";
-    for (const auto& scene : scenes.at("scenes")) {
-      const std::string name = scene.at("name").get<std::string>();
-      const contact::ContactGeometry a(LoadPartPolyhedron(
-          ResolvePart(scene.at("a"), folder), scene.value("scale_a", 1.0), name + " a"));
-      const contact::ContactGeometry b(LoadPartPolyhedron(
-          ResolvePart(scene.at("b"), folder), scene.value("scale_b", 1.0), name + " b"));
-      const Pose X_BA = PoseFromJson(scene.at("X_BA"), name + " X_BA");
-      const contact::ContactResult r =
-          contact::DetectContacts(a, b, X_BA, Pose::Identity(), contact::ContactOptions{});
-      log << "  " << name << ": ";
-      if (r.penetrating) {
-        log << "penetrating, depth " << r.depth << " m\n";
-      } else if (r.in_contact()) {
-        log << r.cf.ToString() << ", " << r.ecs.size() << " ECs\n";
-      } else {
-        log << "apart, distance " << r.distance << " m\n";
+    log << "cfverify demo: verifying the bundled scenarios (" << (DataDir() / "scenarios").string()
+        << ") for the Kuka 361\n";
+    nlohmann::json doc = {{"output", *out_dir}, {"scenarios", nlohmann::json::array()}};
+    for (const DemoScenario& s : kDemoScenarios) {
+      const fs::path file = DataDir() / "scenarios" / (std::string(s.name) + ".yaml");
+      const fs::path out = fs::path(*out_dir) / s.name;
+      log << "\n" << s.name << ": " << s.what << "\n";
+      LoadedScenario l = LoadScenarioForVerification(file, log);
+      verify::VerifyOptions options;
+      options.mode = verify::ParseMode(l.scenario.verify.mode);
+      options.start = l.scenario.verify.start;
+      options.samples = l.scenario.verify.samples;
+      options.seed = l.scenario.verify.seed;
+      options.threads = threads->value_or(l.scenario.verify.threads);
+      ProgressBar bar;
+      options.progress = [&bar](int nd, int nt, int ad, int at) {
+        bar.Update(nd + ad, nt + at, StrCat("nodes ", nd, "/", nt, ", arcs ", ad, "/", at));
+      };
+      const verify::VerifyResult result = verify::Verify(l.problem(), options);
+      bar.Finish();
+      for (const std::string& w : verify::WriteResultDirectory(out, l.graph, result)) {
+        log << "  warning: " << w << "\n";
       }
-      nlohmann::json entry = contact::ContactResultToJson(r);
-      entry["name"] = name;
-      entry["X_BA"] = PoseToJson(X_BA);
-      results.push_back(entry);
+      const Counts c = Count(result);
+      log << "  " << c.feasible_nodes << " of " << c.nodes << " states feasible, "
+          << c.feasible_arcs << " of " << c.arcs << " transitions feasible (" << c.infeasible_arcs
+          << " infeasible), reachable from state "
+          << (result.start ? std::to_string(*result.start) : std::string("(none)")) << ": "
+          << result.reachable_nodes.size() << " states, " << result.reachable_arcs.size()
+          << " transitions\n";
+      for (const auto& n : result.nodes) {
+        if (!n.feasible) log << "  state " << n.id << " infeasible: " << n.message << "\n";
+      }
+      for (const auto& a : result.arcs) {
+        if (a.status == verify::ArcStatus::kInfeasible && a.reason != "infeasible_node") {
+          log << "  transition " << a.from << " -> " << a.to << " infeasible: " << a.message
+              << "\n";
+        }
+      }
+      log << "  wrote " << (out / "result.json").string() << ", " << (out / "graph.svg").string()
+          << " and " << c.feasible_arcs << " witness motions in " << (out / "arcs").string()
+          << "\n";
+      doc["scenarios"].push_back({{"name", s.name},
+                                  {"output", out.string()},
+                                  {"nodes", c.nodes},
+                                  {"feasible_nodes", c.feasible_nodes},
+                                  {"arcs", c.arcs},
+                                  {"feasible_arcs", c.feasible_arcs},
+                                  {"infeasible_arcs", c.infeasible_arcs},
+                                  {"reachable_nodes", result.reachable_nodes.size()},
+                                  {"reachable_arcs", result.reachable_arcs.size()}});
     }
-
-    const fs::path out(*out_dir);
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) {
-      throw Error(ErrorCode::kIoError,
-                  StrCat(out.string(), ": cannot create the folder: ", ec.message()));
-    }
-    const nlohmann::json doc = {{"format", "cfverify.contact-demo/1"},
-                                {"scene_file", scene_file.string()},
-                                {"scenes", results}};
-    io::WriteFileAtomically(out / "contacts.json", doc.dump(2) + "\n");
-    log << "\nwrote " << (out / "contacts.json").string() << "\n";
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    log << "\ndone in " << seconds << " s; output in " << *out_dir << "\n";
     if (ctx.json) PrintJson(doc);
   });
 }

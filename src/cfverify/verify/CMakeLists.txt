@@ -1,11 +1,15 @@
 # The verification layer: node check, arc check, Feasibility-Check traversal and the parallel
 # run, and the result directory (docs/verification.md).
 cfverify_add_library(verify
-  SOURCES verify.cc
+  SOURCES verify.cc result_dir.cc checkpoint.cc
   PUBLIC_DEPS cfverify::graph cfverify::scenario cfverify::control cfverify::robot
               cfverify::contact cfverify::io cfverify::common
   PRIVATE_DEPS TBB::tbb)
 
 cfverify_add_test(cfverify_verify_test
   SOURCES verify_test.cc
+  DEPS cfverify::verify)
+
+cfverify_add_test(cfverify_checkpoint_test
+  SOURCES checkpoint_test.cc
   DEPS cfverify::verify)

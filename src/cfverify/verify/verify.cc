@@ -1,1 +1,894 @@
-// placeholder: being written
+#include "cfverify/verify/verify.h"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/contact/contact_json.h"
+#include "cfverify/robot/collision.h"
+#include "cfverify/robot/ik.h"
+#include "cfverify/robot/kinematics.h"
+
+namespace cfverify::verify {
+
+using contact::ContactFormation;
+using control::ControllerModel;
+using control::ControllerWorkspace;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+std::string_view ModeName(Mode mode) { return mode == Mode::kParallel ? "parallel" : "traversal"; }
+
+Mode ParseMode(std::string_view name) {
+  if (name == "traversal") return Mode::kTraversal;
+  if (name == "parallel") return Mode::kParallel;
+  throw Error(ErrorCode::kInvalidArgument,
+              StrCat("mode: expected traversal or parallel, got '", name, "'"));
+}
+
+std::string_view NodeReasonName(NodeReason reason) {
+  switch (reason) {
+    case NodeReason::kNone:
+      return "";
+    case NodeReason::kNotCfCompliant:
+      return "not_cf_compliant";
+    case NodeReason::kUnreachable:
+      return "unreachable";
+    case NodeReason::kJointLimits:
+      return "joint_limits";
+    case NodeReason::kSingular:
+      return "singular";
+    case NodeReason::kLinkCollision:
+      return "link_collision";
+  }
+  return "?";
+}
+
+std::string_view ArcStatusName(ArcStatus status) {
+  switch (status) {
+    case ArcStatus::kUnchecked:
+      return "unchecked";
+    case ArcStatus::kFeasible:
+      return "feasible";
+    case ArcStatus::kInfeasible:
+      return "infeasible";
+  }
+  return "?";
+}
+
+namespace {
+
+std::uint64_t SplitMix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+constexpr std::uint64_t kNodeSalt = 0x6e6f64652d636865ULL;  // node checks' own seed stream
+
+double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+Vector3d RandomUnitVector(std::mt19937_64& rng) {
+  const double z = 2.0 * Uniform(rng) - 1.0;
+  const double phi = 2.0 * std::numbers::pi * Uniform(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Per-thread scratch space: the robot and collision workspaces of the node check and the
+// controller workspaces of the motions (built on first use).
+struct ThreadWorkspace {
+  explicit ThreadWorkspace(const Problem& p)
+      : robot_ws(p.held->robot()), collision_ws(p.held->scene()) {}
+  robot::RobotWorkspace robot_ws;
+  robot::CollisionWorkspace collision_ws;
+  std::unique_ptr<ControllerWorkspace> held_ws, free_ws;
+  robot::Jacobian6Xd J;
+
+  ControllerWorkspace& Held(const Problem& p) {
+    if (!held_ws) held_ws = std::make_unique<ControllerWorkspace>(*p.held);
+    return *held_ws;
+  }
+  ControllerWorkspace& Free(const Problem& p) {
+    if (!free_ws) free_ws = std::make_unique<ControllerWorkspace>(*p.free);
+    return *free_ws;
+  }
+};
+
+// An upper bound of the robot's reach: a ball about the first joint's origin (fixed in the base)
+// whose radius is the sum of the distances between consecutive joint origins, to the tip and to
+// A's reference point.
+struct Envelope {
+  Vector3d centre = Vector3d::Zero();
+  double radius = 0.0;
+  bool Contains(const Vector3d& p) const { return (p - centre).norm() <= radius; }
+};
+
+Envelope ComputeEnvelope(const ControllerModel& held) {
+  const robot::RobotModel& robot = held.robot();
+  robot::RobotWorkspace ws(robot);
+  const std::vector<Pose> poses = ComputeLinkPoses(robot, ws, VectorXd::Zero(robot.num_joints()));
+  Envelope env;
+  std::vector<Vector3d> points;
+  for (const robot::JointInfo& j : robot.joints()) {
+    const int link = robot.FindLink(j.child_link);
+    if (link >= 0) points.push_back(poses[link].translation());
+  }
+  points.push_back(poses[robot.tip_link_index()].translation());
+  env.centre = points.front();
+  for (size_t i = 1; i < points.size(); ++i) env.radius += (points[i] - points[i - 1]).norm();
+  env.radius += held.X_tip_C().translation().norm();
+  return env;
+}
+
+// The smallest singular value of the scaled Jacobian of A's reference frame (docs/control.md).
+double SigmaMin(const ControllerModel& held, ThreadWorkspace& tws, const VectorXd& q) {
+  robot::ComputeJacobian(held.robot(), tws.robot_ws, q, held.X_tip_C(), &tws.J);
+  robot::Jacobian6Xd Js = tws.J;
+  Js.topRows<3>() /= held.params().arm_length;
+  const Eigen::Matrix<double, 6, 6> JJt = Js * Js.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(JJt, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+}
+
+std::string DescribeCollision(const robot::CollisionScene& scene, const robot::BodyPair& pair) {
+  auto name = [&](int body, std::string_view n) -> std::string {
+    switch (scene.body_kind(body)) {
+      case robot::BodyKind::kLink:
+        return std::string(n);
+      case robot::BodyKind::kHeld:
+        return "part A";
+      case robot::BodyKind::kEnvironment:
+        return n == "B" ? std::string("part B") : StrCat("obstacle '", n, "'");
+    }
+    return std::string(n);
+  };
+  return StrCat(name(pair.first, pair.first_name), " hits ", name(pair.second, pair.second_name));
+}
+
+// What one configuration of A (X_BA) allows: the usable joint vectors, or why there are none.
+struct ConfigOutcome {
+  NodeReason reason = NodeReason::kNone;
+  std::string message;
+  std::vector<VectorXd> candidates;
+  int ik_solutions = 0;
+};
+
+ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const ContactFormation& cf,
+                                 const Pose& X_BA, std::uint64_t ik_seed) {
+  const ControllerModel& held = *p.held;
+  ConfigOutcome out;
+  const Pose X_WA = held.X_WB() * X_BA;
+  const contact::ContactResult contacts = contact::DetectContacts(
+      held.a(), held.b(), X_WA, held.X_WB(), {held.params().contact_tolerance, false});
+  if (contacts.penetrating || !(contacts.cf == cf)) {
+    out.reason = NodeReason::kNotCfCompliant;
+    out.message = StrCat("the configuration gives ", contacts.cf.ToString(),
+                         contacts.penetrating ? " (penetrating)" : "", ", not ", cf.ToString());
+    return out;
+  }
+  std::mt19937_64 ik_rng(ik_seed);  // used by the numerical IK only
+  const robot::IkResult ik =
+      robot::SolveIkForFrame(held.robot(), tws.robot_ws, X_WA, held.X_tip_A(), ik_rng);
+  out.ik_solutions = static_cast<int>(ik.solutions.size());
+  if (ik.solutions.empty()) {
+    out.reason = ik.status == robot::IkStatus::kSingular        ? NodeReason::kSingular
+                 : ik.status == robot::IkStatus::kOutsideLimits ? NodeReason::kJointLimits
+                                                                : NodeReason::kUnreachable;
+    out.message =
+        StrCat("no inverse kinematics solution within the limits (", robot::IkStatusName(ik.status),
+               ") for A at ", FormatPose(X_WA), " in the robot's base frame");
+    return out;
+  }
+  int singular = 0;
+  std::vector<std::pair<std::string, int>> hits;  // in order of first occurrence
+  const double sigma_min = held.params().singular_value_min;
+  for (const VectorXd& q : ik.solutions) {
+    if (SigmaMin(held, tws, q) < sigma_min) {
+      ++singular;
+      continue;
+    }
+    if (held.params().check_link_collisions) {
+      if (auto hit = robot::FindFirstCollision(held.scene(), tws.collision_ws, q)) {
+        const std::string what = DescribeCollision(held.scene(), *hit);
+        auto it =
+            std::find_if(hits.begin(), hits.end(), [&](const auto& h) { return h.first == what; });
+        if (it == hits.end()) {
+          hits.emplace_back(what, 1);
+        } else {
+          ++it->second;
+        }
+        continue;
+      }
+    }
+    out.candidates.push_back(q);
+  }
+  if (!out.candidates.empty()) return out;
+  const int n = static_cast<int>(ik.solutions.size());
+  if (!hits.empty()) {
+    out.reason = NodeReason::kLinkCollision;
+    std::string list;
+    for (const auto& [what, count] : hits) {
+      list += StrCat(list.empty() ? "" : "; ", what, " (", count, " of ", n, " IK solutions)");
+    }
+    out.message = StrCat("every IK solution collides: ", list,
+                         singular ? StrCat("; ", singular, " near-singular") : "");
+  } else {
+    out.reason = NodeReason::kSingular;
+    out.message = StrCat("every IK solution (", n,
+                         ") is near-singular: the scaled Jacobian's smallest singular value is "
+                         "below ",
+                         sigma_min);
+  }
+  return out;
+}
+
+// A random pose near X_BA: A turned about its reference point, then moved.
+Pose PerturbedPose(const ControllerModel& m, const Pose& X_BA, double translation, double rotation,
+                   std::mt19937_64& rng) {
+  const Vector3d t = RandomUnitVector(rng) * (translation * std::cbrt(Uniform(rng)));
+  const Vector3d axis = RandomUnitVector(rng);
+  const double angle = rotation * Uniform(rng);
+  Pose R = Pose::Identity();
+  R.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  return Eigen::Translation3d(t) * X_BA * Eigen::Translation3d(m.p_AC()) * R *
+         Eigen::Translation3d(-m.p_AC());
+}
+
+double Diagonal(const ControllerModel& m) { return (m.anchors_A()[7] - m.anchors_A()[0]).norm(); }
+
+NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphNode& node,
+                     const VerifyOptions& options, const Envelope& envelope) {
+  const auto t0 = std::chrono::steady_clock::now();
+  NodeResult r;
+  r.id = node.id;
+  r.cf = node.cf;
+  r.cf.Canonicalize();
+  r.X_BA = node.X_BA;
+  const std::uint64_t node_seed =
+      MixSeed(options.seed ^ kNodeSalt, static_cast<std::uint64_t>(node.id));
+  ConfigOutcome own = CheckConfiguration(p, tws, r.cf, node.X_BA, node_seed);
+  r.ik_solutions = own.ik_solutions;
+  if (!own.candidates.empty()) {
+    r.feasible = true;
+    r.candidates = std::move(own.candidates);
+    r.seconds = Seconds(t0);
+    return r;
+  }
+  r.reason = own.reason;
+  r.message = StrCat("its configuration: ", own.message);
+  if (options.samples > 0 && p.free != nullptr && own.reason != NodeReason::kNotCfCompliant) {
+    const ControllerModel& free = *p.free;
+    std::mt19937_64 rng(node_seed);
+    const double translation =
+        options.sample_translation > 0 ? options.sample_translation : 0.5 * Diagonal(free);
+    std::map<std::string, int> histogram;
+    for (int k = 1; k <= options.samples; ++k) {
+      const Pose X_BA_goal =
+          PerturbedPose(free, node.X_BA, translation, options.sample_rotation, rng);
+      const Pose X_base_A_goal = p.held->X_WB() * X_BA_goal;
+      if (!envelope.Contains(X_base_A_goal * free.p_AC())) {
+        ++histogram["outside the work envelope"];
+        continue;
+      }
+      control::MotionTask task;
+      task.constraining = r.cf;
+      task.goal_points = control::PoseGoalPoints(free, free.X_WB() * X_BA_goal);
+      task.end = control::MotionEnd::kRelaxationConfiguration;
+      task.check_cf = true;
+      task.target_cf = r.cf;
+      task.max_steps = options.sample_max_steps;
+      task.escapes = false;
+      control::MotionState state;
+      state.X_WA = free.X_WB() * node.X_BA;
+      ++r.samples_tried;
+      control::MotionResult motion;
+      try {
+        motion = control::RunMotion(free, tws.Free(p), task, state, rng);
+      } catch (const Error& e) {
+        ++histogram[StrCat("motion rejected: ", e.what())];
+        continue;
+      }
+      if (!motion.ok()) {
+        ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
+        continue;
+      }
+      const Pose X_BA_sample = free.X_WB().inverse() * state.X_WA;
+      ConfigOutcome s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
+      if (!s.candidates.empty()) {
+        r.feasible = true;
+        r.reason = NodeReason::kNone;
+        r.message = StrCat(r.message, "; sample ", k, " is feasible");
+        r.sample = k;
+        r.X_BA = X_BA_sample;
+        r.ik_solutions = s.ik_solutions;
+        r.candidates = std::move(s.candidates);
+        break;
+      }
+      ++histogram[std::string(NodeReasonName(s.reason))];
+    }
+    if (!r.feasible) {
+      std::string list;
+      for (const auto& [what, count] : histogram) {
+        list += StrCat(list.empty() ? "" : ", ", count, " ", what);
+      }
+      r.message = StrCat(r.message, "; ", options.samples, " sampled configurations: ", list);
+    }
+  }
+  r.seconds = Seconds(t0);
+  return r;
+}
+
+int Threads(const VerifyOptions& options) {
+  return options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+}
+
+// Runs body(i, workspace) for i in [0, n) on `threads` threads, each with its own workspace.
+template <typename Body>
+void ParallelFor(const Problem& p, int threads, size_t n, Body body) {
+  if (n == 0) return;
+  tbb::enumerable_thread_specific<std::unique_ptr<ThreadWorkspace>> workspaces;
+  auto run = [&](size_t i) {
+    auto& ws = workspaces.local();
+    if (!ws) ws = std::make_unique<ThreadWorkspace>(p);
+    body(i, *ws);
+  };
+  if (threads <= 1) {
+    for (size_t i = 0; i < n; ++i) run(i);
+    return;
+  }
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t i = r.begin(); i != r.end(); ++i) run(i);
+                      });
+  });
+}
+
+void CheckProblem(const Problem& p) {
+  if (p.held == nullptr || !p.held->held() || p.graph == nullptr) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "verify: expected a held-A controller model and a graph");
+  }
+  if (p.free != nullptr && p.free->held()) {
+    throw Error(ErrorCode::kInvalidArgument, "verify: the sampling model must be a free-A model");
+  }
+}
+
+int IndexOfId(const graph::ContactStateGraph& g, int id) {
+  for (size_t i = 0; i < g.nodes.size(); ++i) {
+    if (g.nodes[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+VectorXd MiddleOfRanges(const robot::RobotModel& robot) {
+  VectorXd mid(robot.num_joints());
+  for (int i = 0; i < robot.num_joints(); ++i) {
+    const double lo = robot.lower_limits()[i], hi = robot.upper_limits()[i];
+    mid[i] = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
+  }
+  return mid;
+}
+
+// Progress reports from several threads, one at a time.
+class Progress {
+ public:
+  Progress(const VerifyOptions& o, int nodes_total, int arcs_total)
+      : fn_(o.progress), nodes_total_(nodes_total), arcs_total_(arcs_total) {}
+  void Node() { Report(1, 0); }
+  void Arc() { Report(0, 1); }
+  void AddArcs(int n) {
+    std::lock_guard lock(mutex_);
+    arcs_total_ = n;
+  }
+
+ private:
+  void Report(int nodes, int arcs) {
+    if (!fn_) return;
+    std::lock_guard lock(mutex_);
+    nodes_done_ += nodes;
+    arcs_done_ += arcs;
+    fn_(nodes_done_, nodes_total_, arcs_done_, arcs_total_);
+  }
+  std::function<void(int, int, int, int)> fn_;
+  std::mutex mutex_;
+  int nodes_done_ = 0, nodes_total_ = 0, arcs_done_ = 0, arcs_total_ = 0;
+};
+
+// The checkpoint callbacks of VerifyOptions, one call at a time.
+class Hooks {
+ public:
+  explicit Hooks(const VerifyOptions& o) : options_(o) {}
+  void NodeDone(const NodeResult& r) {
+    if (!options_.on_node_done) return;
+    std::lock_guard lock(mutex_);
+    options_.on_node_done(r);
+  }
+  void ArcDone(const ArcResult& r) {
+    if (!options_.on_arc_done) return;
+    std::lock_guard lock(mutex_);
+    options_.on_arc_done(r);
+  }
+
+ private:
+  const VerifyOptions& options_;
+  std::mutex mutex_;
+};
+
+// The restored result of a node, if one was given and it is this node's.
+const NodeResult* RestoredNode(const VerifyOptions& o, const graph::GraphNode& node,
+                               const ContactFormation& canonical_cf) {
+  if (o.restored_nodes == nullptr) return nullptr;
+  const auto it = o.restored_nodes->find(node.id);
+  if (it == o.restored_nodes->end() || it->second.id != node.id ||
+      !(it->second.cf == canonical_cf)) {
+    return nullptr;
+  }
+  return &it->second;
+}
+
+const ArcResult* RestoredArc(const VerifyOptions& o, int from, int to) {
+  if (o.restored_arcs == nullptr) return nullptr;
+  const auto it = o.restored_arcs->find({from, to});
+  if (it == o.restored_arcs->end() || it->second.from != from || it->second.to != to ||
+      it->second.status == ArcStatus::kUnchecked) {
+    return nullptr;
+  }
+  return &it->second;
+}
+
+std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& options,
+                                       std::optional<int>* start, Progress* progress,
+                                       int* restored = nullptr) {
+  CheckProblem(p);
+  const graph::ContactStateGraph& g = *p.graph;
+  const robot::RobotModel& robot = p.held->robot();
+  if (options.start && IndexOfId(g, *options.start) < 0) {
+    throw Error(ErrorCode::kInvalidArgument,
+                StrCat("verify: the start node ", *options.start, " is not in the graph"));
+  }
+  if (options.q_reference) robot.CheckJointVector(*options.q_reference, "verify: q_reference");
+  const Envelope envelope = ComputeEnvelope(*p.held);
+  std::vector<NodeResult> nodes(g.nodes.size());
+  // Restored results first (the branch is chosen below, from the candidates, for all alike),
+  // then the checks of the others.
+  std::vector<size_t> todo;
+  int num_restored = 0;
+  for (size_t i = 0; i < g.nodes.size(); ++i) {
+    ContactFormation cf = g.nodes[i].cf;
+    cf.Canonicalize();
+    if (const NodeResult* r = RestoredNode(options, g.nodes[i], cf)) {
+      nodes[i] = *r;
+      nodes[i].q = VectorXd();
+      ++num_restored;
+      if (progress) progress->Node();
+    } else {
+      todo.push_back(i);
+    }
+  }
+  if (restored) *restored = num_restored;
+  Hooks hooks(options);
+  ParallelFor(p, Threads(options), todo.size(), [&](size_t k, ThreadWorkspace& ws) {
+    const size_t i = todo[k];
+    nodes[i] = CheckNode(p, ws, g.nodes[i], options, envelope);
+    hooks.NodeDone(nodes[i]);
+    if (progress) progress->Node();
+  });
+
+  // The start node: given, else the free state if feasible, else the lowest-id feasible node.
+  std::optional<int> start_index;
+  if (options.start) {
+    const int i = IndexOfId(g, *options.start);
+    if (nodes[i].feasible) start_index = i;
+  } else {
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (nodes[i].feasible && nodes[i].cf.empty() &&
+          (!start_index || nodes[i].id < nodes[*start_index].id)) {
+        start_index = static_cast<int>(i);
+      }
+    }
+    if (!start_index) {
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        if (nodes[i].feasible && (!start_index || nodes[i].id < nodes[*start_index].id)) {
+          start_index = static_cast<int>(i);
+        }
+      }
+    }
+  }
+  // The branches: nearest the reference (given, else the start node's branch, itself nearest
+  // the middle of the joint ranges).
+  VectorXd reference = options.q_reference ? *options.q_reference : MiddleOfRanges(robot);
+  if (start_index) {
+    NodeResult& s = nodes[*start_index];
+    s.q = s.candidates[robot::NearestSolution(s.candidates, reference)];
+    if (!options.q_reference) reference = s.q;
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].feasible && (!start_index || static_cast<int>(i) != *start_index)) {
+      nodes[i].q = nodes[i].candidates[robot::NearestSolution(nodes[i].candidates, reference)];
+    }
+  }
+  if (start) {
+    *start = options.start
+                 ? options.start
+                 : (start_index ? std::optional<int>(nodes[*start_index].id) : std::nullopt);
+  }
+  return nodes;
+}
+
+}  // namespace
+
+std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  return SplitMix(SplitMix(SplitMix(seed) ^ a) ^ b);
+}
+
+std::vector<NodeResult> CheckNodes(const Problem& problem, const VerifyOptions& options,
+                                   std::optional<int>* start) {
+  return CheckNodesImpl(problem, options, start, nullptr);
+}
+
+ArcResult CheckArc(const Problem& p, ControllerWorkspace& ws, const NodeResult& from,
+                   const NodeResult& to, std::uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ArcResult r;
+  r.from = from.id;
+  r.to = to.id;
+  if (!from.feasible || !to.feasible) {
+    const NodeResult& bad = from.feasible ? to : from;
+    r.status = ArcStatus::kInfeasible;
+    r.reason = "infeasible_node";
+    r.message = StrCat("node ", bad.id, " is infeasible (", NodeReasonName(bad.reason), ")");
+    return r;
+  }
+  control::RelaxationRequest req;
+  req.from = from.cf;
+  req.to = to.cf;
+  req.q_start = from.q;
+  req.q_goal = to.q;
+  std::mt19937_64 rng(
+      MixSeed(seed, static_cast<std::uint64_t>(from.id), static_cast<std::uint64_t>(to.id)));
+  try {
+    control::RelaxationResult rr = control::RunRelaxation(*p.held, ws, req, rng);
+    r.failed_phase = rr.failed_phase;
+    r.phase_steps = rr.steps;
+    r.steps = rr.steps[0] + rr.steps[1] + rr.steps[2];
+    r.escapes = rr.escapes;
+    r.message = rr.message;
+    r.trajectory = std::move(rr.trajectory);
+    if (rr.ok()) {
+      r.status = ArcStatus::kFeasible;
+    } else {
+      r.status = ArcStatus::kInfeasible;
+      r.reason = std::string(control::MotionStatusName(rr.status));
+    }
+  } catch (const Error& e) {
+    r.status = ArcStatus::kInfeasible;
+    r.reason = "invalid_request";
+    r.message = e.what();
+  }
+  r.seconds = Seconds(t0);
+  return r;
+}
+
+VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CheckProblem(p);
+  const graph::ContactStateGraph& g = *p.graph;
+  VerifyResult result;
+  result.mode = options.mode;
+  result.seed = options.seed;
+  result.samples = options.samples;
+  for (const robot::JointInfo& j : p.held->robot().joints()) result.joint_names.push_back(j.name);
+
+  Progress progress(options, static_cast<int>(g.nodes.size()), 0);
+  result.nodes = CheckNodesImpl(p, options, &result.start, &progress, &result.nodes_restored);
+  result.node_seconds = Seconds(t0);
+  const auto t_arcs = std::chrono::steady_clock::now();
+
+  // Arcs: ends by index; an arc with an infeasible end is infeasible without a motion.
+  const size_t num_arcs = g.arcs.size();
+  std::vector<int> from_index(num_arcs), to_index(num_arcs);
+  std::vector<std::vector<int>> incident(g.nodes.size());
+  result.arcs.resize(num_arcs);
+  for (size_t k = 0; k < num_arcs; ++k) {
+    from_index[k] = IndexOfId(g, g.arcs[k].from);
+    to_index[k] = IndexOfId(g, g.arcs[k].to);
+    if (from_index[k] < 0 || to_index[k] < 0) {
+      throw Error(ErrorCode::kInvalidGraph, StrCat("verify: arc ", g.arcs[k].from, " -> ",
+                                                   g.arcs[k].to, " names a node not in the graph"));
+    }
+    ArcResult& a = result.arcs[k];
+    a.from = g.arcs[k].from;
+    a.to = g.arcs[k].to;
+    const NodeResult &f = result.nodes[from_index[k]], &t = result.nodes[to_index[k]];
+    if (!f.feasible || !t.feasible) {
+      const NodeResult& bad = f.feasible ? t : f;
+      a.status = ArcStatus::kInfeasible;
+      a.reason = "infeasible_node";
+      a.message = StrCat("node ", bad.id, " is infeasible (", NodeReasonName(bad.reason), ")");
+    }
+    incident[from_index[k]].push_back(static_cast<int>(k));
+    incident[to_index[k]].push_back(static_cast<int>(k));
+  }
+  Hooks hooks(options);
+  auto check_batch = [&](const std::vector<int>& batch) {
+    // Restored results are taken as they are; each check depends only on its two nodes, so a
+    // restored result is the one the check would give.
+    std::vector<int> todo;
+    for (const int k : batch) {
+      if (const ArcResult* r = RestoredArc(options, g.arcs[k].from, g.arcs[k].to)) {
+        result.arcs[k] = *r;
+        ++result.arcs_restored;
+        progress.Arc();
+      } else {
+        todo.push_back(k);
+      }
+    }
+    ParallelFor(p, Threads(options), todo.size(), [&](size_t i, ThreadWorkspace& ws) {
+      const int k = todo[i];
+      result.arcs[k] = CheckArc(p, ws.Held(p), result.nodes[from_index[k]],
+                                result.nodes[to_index[k]], options.seed);
+      // Only witnesses are kept.
+      if (result.arcs[k].status != ArcStatus::kFeasible) {
+        result.arcs[k].trajectory = std::vector<control::TrajectoryPoint>();
+      }
+      hooks.ArcDone(result.arcs[k]);
+      progress.Arc();
+    });
+  };
+  const int start_index = result.start ? IndexOfId(g, *result.start) : -1;
+  const bool start_ok = start_index >= 0 && result.nodes[start_index].feasible;
+
+  if (options.mode == Mode::kParallel) {
+    std::vector<int> batch;
+    for (size_t k = 0; k < num_arcs; ++k) {
+      if (result.arcs[k].status == ArcStatus::kUnchecked) batch.push_back(static_cast<int>(k));
+    }
+    progress.AddArcs(static_cast<int>(batch.size()));
+    check_batch(batch);
+  } else if (start_ok) {
+    // Feasibility-Check (paper, section VII): from each reached state, every arc to a feasible
+    // neighbour not yet labelled is checked (from its more constrained end, whichever end the
+    // traversal stands on); a feasible one labels the arc and the neighbour is reached. The
+    // arcs of one wave are checked in parallel; each check depends only on its two nodes, so
+    // the labels are those of the recursive formulation.
+    std::vector<char> reached(g.nodes.size(), 0);
+    reached[start_index] = 1;
+    std::vector<int> frontier{start_index};
+    int total = 0;
+    while (!frontier.empty()) {
+      std::set<int> wave;
+      for (int n : frontier) {
+        for (int k : incident[n]) {
+          if (result.arcs[k].status == ArcStatus::kUnchecked) wave.insert(k);
+        }
+      }
+      const std::vector<int> batch(wave.begin(), wave.end());
+      total += static_cast<int>(batch.size());
+      progress.AddArcs(total);
+      check_batch(batch);
+      std::vector<int> next;
+      for (int k : batch) {
+        if (result.arcs[k].status != ArcStatus::kFeasible) continue;
+        for (int n : {from_index[k], to_index[k]}) {
+          if (!reached[n]) {
+            reached[n] = 1;
+            next.push_back(n);
+          }
+        }
+      }
+      std::sort(next.begin(), next.end());
+      frontier = std::move(next);
+    }
+  }
+
+  // The reachable subgraph: the start's component over feasible arcs.
+  if (start_ok) {
+    std::vector<char> reached(g.nodes.size(), 0);
+    std::vector<int> stack{start_index};
+    reached[start_index] = 1;
+    while (!stack.empty()) {
+      const int n = stack.back();
+      stack.pop_back();
+      for (int k : incident[n]) {
+        if (result.arcs[k].status != ArcStatus::kFeasible) continue;
+        const int m = from_index[k] == n ? to_index[k] : from_index[k];
+        if (!reached[m]) {
+          reached[m] = 1;
+          stack.push_back(m);
+        }
+      }
+    }
+    for (size_t i = 0; i < g.nodes.size(); ++i) {
+      if (reached[i]) result.reachable_nodes.push_back(result.nodes[i].id);
+    }
+    for (size_t k = 0; k < num_arcs; ++k) {
+      if (result.arcs[k].status == ArcStatus::kFeasible && reached[from_index[k]]) {
+        result.reachable_arcs.emplace_back(result.arcs[k].from, result.arcs[k].to);
+      }
+    }
+    std::sort(result.reachable_nodes.begin(), result.reachable_nodes.end());
+    std::sort(result.reachable_arcs.begin(), result.reachable_arcs.end());
+  }
+  result.arc_seconds = Seconds(t_arcs);
+  result.seconds = Seconds(t0);
+  return result;
+}
+
+// ---- Output ----
+
+namespace {
+
+nlohmann::json VectorJson(const VectorXd& q) {
+  if (q.size() == 0) return nullptr;
+  return std::vector<double>(q.data(), q.data() + q.size());
+}
+
+void AppendNumber(std::string& out, double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+}  // namespace
+
+std::string ArcCsvName(int from, int to) { return StrCat("arcs/arc_", from, "_", to, ".csv"); }
+
+std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajectory,
+                          const std::vector<std::string>& joint_names) {
+  std::string out = "step,phase";
+  for (const std::string& n : joint_names) out += "," + n;
+  out += ",cf\n";
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const control::TrajectoryPoint& p = trajectory[i];
+    out += std::to_string(i);
+    out += ',';
+    out += std::to_string(p.phase);
+    for (Eigen::Index j = 0; j < p.q.size(); ++j) {
+      out += ',';
+      AppendNumber(out, p.q[j]);
+    }
+    out += ",\"";
+    out += p.cf.ToString();
+    out += "\"\n";
+  }
+  return out;
+}
+
+nlohmann::json ResultToJson(const VerifyResult& r) {
+  nlohmann::json nodes = nlohmann::json::array();
+  std::map<std::string, int> node_reasons, arc_reasons;
+  int feasible_nodes = 0;
+  for (const NodeResult& n : r.nodes) {
+    nodes.push_back({{"id", n.id},
+                     {"cf", contact::ContactFormationToJson(n.cf)},
+                     {"feasible", n.feasible},
+                     {"reason", NodeReasonName(n.reason)},
+                     {"message", n.message},
+                     {"q", VectorJson(n.q)},
+                     {"config", PoseToJson(n.X_BA)},
+                     {"sample", n.sample},
+                     {"samples_tried", n.samples_tried},
+                     {"ik_solutions", n.ik_solutions},
+                     {"usable_solutions", static_cast<int>(n.candidates.size())}});
+    if (n.feasible) {
+      ++feasible_nodes;
+    } else {
+      ++node_reasons[std::string(NodeReasonName(n.reason))];
+    }
+  }
+  nlohmann::json arcs = nlohmann::json::array();
+  int counts[3] = {0, 0, 0};
+  for (const ArcResult& a : r.arcs) {
+    ++counts[static_cast<int>(a.status)];
+    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[a.reason];
+    arcs.push_back(
+        {{"from", a.from},
+         {"to", a.to},
+         {"status", ArcStatusName(a.status)},
+         {"reason", a.reason},
+         {"message", a.message},
+         {"trajectory", a.status == ArcStatus::kFeasible ? nlohmann::json(ArcCsvName(a.from, a.to))
+                                                         : nlohmann::json()},
+         {"steps", a.steps},
+         {"phase_steps", a.phase_steps},
+         {"failed_phase", a.failed_phase},
+         {"escapes", a.escapes}});
+  }
+  nlohmann::json reachable_arcs = nlohmann::json::array();
+  for (const auto& [f, t] : r.reachable_arcs) reachable_arcs.push_back({{"from", f}, {"to", t}});
+  return {{"format", "cfverify.result/1"},
+          {"mode", ModeName(r.mode)},
+          {"seed", r.seed},
+          {"samples", r.samples},
+          {"joints", r.joint_names},
+          {"start", r.start ? nlohmann::json(*r.start) : nlohmann::json()},
+          {"nodes", nodes},
+          {"arcs", arcs},
+          {"reachable", {{"nodes", r.reachable_nodes}, {"arcs", reachable_arcs}}},
+          {"counts",
+           {{"nodes", r.nodes.size()},
+            {"feasible_nodes", feasible_nodes},
+            {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
+            {"arcs", r.arcs.size()},
+            {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
+            {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
+            {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
+            {"reachable_nodes", r.reachable_nodes.size()},
+            {"reachable_arcs", r.reachable_arcs.size()}}},
+          {"reasons", {{"nodes", node_reasons}, {"arcs", arc_reasons}}}};
+}
+
+std::string Summary(const VerifyResult& r) {
+  int feasible_nodes = 0;
+  std::map<std::string, int> node_reasons, arc_reasons;
+  int counts[3] = {0, 0, 0};
+  std::vector<double> node_times, arc_times;
+  for (const NodeResult& n : r.nodes) {
+    node_times.push_back(n.seconds);
+    if (n.feasible) {
+      ++feasible_nodes;
+    } else {
+      ++node_reasons[std::string(NodeReasonName(n.reason))];
+    }
+  }
+  for (const ArcResult& a : r.arcs) {
+    ++counts[static_cast<int>(a.status)];
+    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[a.reason];
+    if (a.status != ArcStatus::kUnchecked && a.reason != "infeasible_node") {
+      arc_times.push_back(a.seconds);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto histogram = [](const std::map<std::string, int>& h) {
+    std::string s;
+    for (const auto& [what, count] : h) s += StrCat(s.empty() ? "" : ", ", what, " ", count);
+    return s.empty() ? std::string("none") : s;
+  };
+  std::ostringstream out;
+  out.precision(3);
+  out << "nodes: " << r.nodes.size() << ", feasible " << feasible_nodes << ", infeasible "
+      << r.nodes.size() - feasible_nodes << " (" << histogram(node_reasons) << ")\n";
+  out << "arcs: " << r.arcs.size() << ", feasible " << counts[1] << ", infeasible " << counts[2]
+      << " (" << histogram(arc_reasons) << "), unchecked " << counts[0] << "\n";
+  out << "start: " << (r.start ? std::to_string(*r.start) : std::string("none (no feasible node)"))
+      << "; reachable subgraph: " << r.reachable_nodes.size() << " nodes, "
+      << r.reachable_arcs.size() << " arcs (" << ModeName(r.mode) << " mode)\n";
+  out << "time: " << r.seconds << " s (node checks " << r.node_seconds << " s, median "
+      << median(node_times) * 1e3 << " ms; arc checks " << r.arc_seconds << " s, median "
+      << median(arc_times) * 1e3 << " ms)\n";
+  return out.str();
+}
+
+}  // namespace cfverify::verify

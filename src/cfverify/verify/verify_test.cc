@@ -1,1 +1,475 @@
-// placeholder: being written
+#include "cfverify/verify/verify.h"
+
+#include <unistd.h>
+#include <cmath>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cfverify/common/error.h"
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/control/relaxation.h"
+#include "cfverify/control/test_cases.h"
+#include "cfverify/control/test_util.h"
+#include "cfverify/robot/kinematics.h"
+
+namespace cfverify::verify {
+namespace {
+
+using contact::ContactFormation;
+using contact::PcType;
+using control::ControllerModel;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using ::testing::HasSubstr;
+using namespace control::testing;  // scenes, parts and poses of the control layer's tests
+
+// ---- The hand-made graph: the 10 cm cube on a table, held by the Kuka 361 ----
+//
+// HeldTable(): the table's top at z = 0.6, the cube flat on it at (0.1, 0.85, 0.65), tool
+// pointing down. Every configuration is built from the geometry:
+//   0 face-face: flat;
+//   1 edge-face: tipped 5 degrees about its -x bottom edge (the +x side lifts);
+//   2 edge-face: tipped 5 degrees about its -y bottom edge (the +y side lifts, the -y face
+//     leans out toward -y);
+//   3 vertex-face: node 1 tipped a further 5 degrees about the x axis through the -x edge's +y
+//     end (the -y end lifts, the cube leans toward +y);
+//   4 no contact: node 3 lifted 2 mm.
+// Arcs 0->1, 0->2, 1->3, 2->4, 3->4.
+struct TableCase {
+  Scene scene = HeldTable();
+  ControllerModel reference = Held(scene);  // for element lookups and poses
+  graph::ContactStateGraph graph;
+  std::vector<Pose> X_WA;  // by node id, in the HeldTable() placement
+
+  TableCase() {
+    const ControllerModel& m = reference;
+    const Pose flat = HeldCubeFlat();
+    const Vector3d c = flat.translation();
+    const auto top = FaceWithNormal(m.b(), m.X_WB(), kZ);
+    const auto bottom = FaceWithNormal(m.a(), flat, -kZ);
+    const auto edge_x = EdgeBetween(m.a(), flat, -kZ, -kX);
+    const auto edge_y = EdgeBetween(m.a(), flat, -kZ, -kY);
+    const Vector3d v_W = c + Vector3d(-0.05, 0.05, -0.05);
+    const auto v = NearestVertex(m.a(), flat, v_W);
+    const Pose p1 = RotatedAbout(flat, c + Vector3d(-0.05, 0, -0.05), -kY, 5 * kDeg);
+    const Pose p2 = RotatedAbout(flat, c + Vector3d(0, -0.05, -0.05), kX, 5 * kDeg);
+    const Pose p3 = RotatedAbout(p1, v_W, -kX, 5 * kDeg);
+    const Pose p4 = At({0, 0, 0.002}) * p3;
+    X_WA = {flat, p1, p2, p3, p4};
+    const std::vector<ContactFormation> cfs = {
+        Cf({{PcType::kFaceFace, bottom, top}}), Cf({{PcType::kEdgeFace, edge_x, top}}),
+        Cf({{PcType::kEdgeFace, edge_y, top}}), Cf({{PcType::kVertexFace, v, top}}),
+        ContactFormation{}};
+    for (int id = 0; id < 5; ++id) {
+      graph.nodes.push_back({id, cfs[id], m.X_WB().inverse() * X_WA[id]});
+    }
+    graph.arcs = {{0, 1}, {0, 2}, {1, 3}, {2, 4}, {3, 4}};
+  }
+};
+
+const TableCase& Table() {
+  static const TableCase c;
+  return c;
+}
+
+// A 4 mm thick fence beside the cube's -y face (3.5 to 7.5 mm from it, from 65 to 105 mm above
+// the table): only node 2, whose -y face leans out by up to 8.7 mm, reaches into it.
+robot::EnvironmentObject Fence() {
+  const Vector3d c = HeldCubeFlat().translation();
+  return {"fence", robot::ObjectShape::Box({0.06, 0.004, 0.04}),
+          At({c.x(), c.y() - 0.05 - 0.0055, 0.685})};
+}
+
+ControllerModel HeldWith(const Scene& s, std::vector<robot::EnvironmentObject> others) {
+  control::HeldSetup held{
+      control::MakeHeldScene(Kuka361(), *s.cube, *s.b, KukaGrasp(), s.X_WB, std::move(others)),
+      KukaGrasp()};
+  return ControllerModel(s.cube, s.b, s.X_WB, std::move(held));
+}
+
+VerifyResult RunVerify(const ControllerModel& held, const ControllerModel* free, Mode mode,
+                       int threads, int samples = 0) {
+  VerifyOptions o;
+  o.mode = mode;
+  o.threads = threads;
+  o.samples = samples;
+  o.seed = 7;
+  const VerifyResult r = Verify({&held, free, &Table().graph}, o);
+  std::printf("[ verify ] %s", Summary(r).c_str());
+  for (const NodeResult& n : r.nodes) {
+    std::printf("[ node %d ] %s %s %s\n", n.id, n.feasible ? "feasible" : "infeasible",
+                std::string(NodeReasonName(n.reason)).c_str(), n.message.c_str());
+  }
+  for (const ArcResult& a : r.arcs) {
+    std::printf("[ arc %d->%d ] %s %s steps %d %s\n", a.from, a.to,
+                std::string(ArcStatusName(a.status)).c_str(), a.reason.c_str(), a.steps,
+                a.message.c_str());
+  }
+  return r;
+}
+
+// The runs several tests look at, computed once.
+const VerifyResult& OpenRun() {
+  static const ControllerModel m = Held(Table().scene);
+  static const VerifyResult r = RunVerify(m, nullptr, Mode::kTraversal, 2);
+  return r;
+}
+const ControllerModel& FencedModel() {
+  static const ControllerModel m = HeldWith(Table().scene, {Fence()});
+  return m;
+}
+const VerifyResult& FencedRun(Mode mode, int threads) {
+  static std::map<std::pair<Mode, int>, VerifyResult> runs;
+  auto it = runs.find({mode, threads});
+  if (it == runs.end())
+    it = runs.emplace(std::pair{mode, threads}, RunVerify(FencedModel(), nullptr, mode, threads))
+             .first;
+  return it->second;
+}
+
+const NodeResult& NodeOf(const VerifyResult& r, int id) {
+  for (const NodeResult& n : r.nodes) {
+    if (n.id == id) return n;
+  }
+  throw Error(ErrorCode::kInternal, "test: no such node");
+}
+const ArcResult& ArcOf(const VerifyResult& r, int from, int to) {
+  for (const ArcResult& a : r.arcs) {
+    if (a.from == from && a.to == to) return a;
+  }
+  throw Error(ErrorCode::kInternal, "test: no such arc");
+}
+
+TEST(TableCase, ConfigurationsAreCompliantWithTheirCfs) {
+  const TableCase& t = Table();
+  for (const graph::GraphNode& n : t.graph.nodes) {
+    const contact::ContactResult c = contact::DetectContacts(
+        t.reference.a(), t.reference.b(), t.reference.X_WB() * n.X_BA, t.reference.X_WB(),
+        {t.reference.params().contact_tolerance, false});
+    EXPECT_FALSE(c.penetrating) << n.id;
+    EXPECT_EQ(c.cf, n.cf) << "node " << n.id << ": " << c.cf.ToString();
+  }
+}
+
+TEST(Verify, BeyondTheRobotsReachEveryNodeIsUnreachable) {
+  Scene far = Table().scene;
+  far.X_WB = At({5.0, 0.85, 0.5});  // the arm reaches about 2.3 m from its base
+  const ControllerModel held = Held(far);
+  const ControllerModel free = Free(far);
+  const VerifyResult r = RunVerify(held, &free, Mode::kTraversal, 2, /*samples=*/5);
+  ASSERT_EQ(r.nodes.size(), 5u);
+  for (const NodeResult& n : r.nodes) {
+    EXPECT_FALSE(n.feasible) << n.id;
+    EXPECT_EQ(n.reason, NodeReason::kUnreachable) << n.id << ": " << n.message;
+    EXPECT_EQ(n.q.size(), 0);
+    EXPECT_THAT(n.message, HasSubstr("unreachable"));
+    EXPECT_THAT(n.message, HasSubstr("5 outside the work envelope"));
+  }
+  EXPECT_FALSE(r.start.has_value());
+  EXPECT_TRUE(r.reachable_nodes.empty());
+  for (const ArcResult& a : r.arcs) {
+    EXPECT_EQ(a.status, ArcStatus::kInfeasible);
+    EXPECT_EQ(a.reason, "infeasible_node");
+  }
+}
+
+TEST(Verify, InAnOpenReachableSpotEverythingIsFeasible) {
+  const VerifyResult& r = OpenRun();
+  for (const NodeResult& n : r.nodes) {
+    EXPECT_TRUE(n.feasible) << n.id << ": " << n.message;
+    EXPECT_EQ(n.sample, 0);
+    EXPECT_EQ(n.q.size(), 6);
+  }
+  for (const ArcResult& a : r.arcs) {
+    EXPECT_EQ(a.status, ArcStatus::kFeasible) << a.from << "->" << a.to << ": " << a.message;
+    EXPECT_GT(a.trajectory.size(), 1u);
+  }
+  // The default start is the free state; everything is reachable from it.
+  ASSERT_TRUE(r.start.has_value());
+  EXPECT_EQ(*r.start, 4);
+  EXPECT_EQ(r.reachable_nodes, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(r.reachable_arcs.size(), 5u);
+}
+
+// Neighbouring nodes use the same arm branch: every chosen joint vector is near the start's.
+TEST(Verify, TheChosenBranchesAgree) {
+  const VerifyResult& r = OpenRun();
+  const VectorXd& q_start = NodeOf(r, 4).q;
+  for (const NodeResult& n : r.nodes) {
+    EXPECT_LT((n.q - q_start).cwiseAbs().maxCoeff(), 0.3) << n.id;
+    // Nearest the start's among the node's usable solutions.
+    EXPECT_EQ(n.q, n.candidates[robot::NearestSolution(n.candidates, q_start)]);
+  }
+  // The start's own branch is the one nearest the middle of the ranges (all 0 for the Kuka 361).
+  const NodeResult& s = NodeOf(r, 4);
+  EXPECT_EQ(s.q, s.candidates[robot::NearestSolution(s.candidates, VectorXd::Zero(6))]);
+}
+
+TEST(Verify, AnObstacleMakesExactlyTheNodesItBlocksAndTheirArcsInfeasible) {
+  const VerifyResult& r = FencedRun(Mode::kTraversal, 2);
+  for (const NodeResult& n : r.nodes) {
+    if (n.id == 2) {
+      EXPECT_FALSE(n.feasible);
+      EXPECT_EQ(n.reason, NodeReason::kLinkCollision);
+      EXPECT_THAT(n.message, HasSubstr("part A hits obstacle 'fence'"));
+    } else {
+      EXPECT_TRUE(n.feasible) << n.id << ": " << n.message;
+    }
+  }
+  for (const ArcResult& a : r.arcs) {
+    if (a.from == 2 || a.to == 2) {
+      EXPECT_EQ(a.status, ArcStatus::kInfeasible) << a.from << "->" << a.to;
+      EXPECT_EQ(a.reason, "infeasible_node");
+      EXPECT_THAT(a.message, HasSubstr("node 2 is infeasible (link_collision)"));
+    } else {
+      EXPECT_EQ(a.status, ArcStatus::kFeasible) << a.from << "->" << a.to << ": " << a.message;
+    }
+  }
+  EXPECT_EQ(r.start, std::optional<int>(4));
+  EXPECT_EQ(r.reachable_nodes, (std::vector<int>{0, 1, 3, 4}));
+  EXPECT_EQ(r.reachable_arcs, (std::vector<std::pair<int, int>>{{0, 1}, {1, 3}, {3, 4}}));
+  const nlohmann::json doc = ResultToJson(r);
+  EXPECT_EQ(doc["nodes"][2]["reason"], "link_collision");
+  EXPECT_TRUE(doc["nodes"][2]["q"].is_null());
+  EXPECT_EQ(doc["arcs"][1]["status"], "infeasible");
+  EXPECT_EQ(doc["arcs"][0]["trajectory"], "arcs/arc_0_1.csv");
+  EXPECT_EQ(doc["counts"]["feasible_arcs"], 3);
+}
+
+// The node whose own configuration the fence blocks becomes feasible at a sampled
+// CF-compliant configuration away from it.
+TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
+  const Scene& s = Table().scene;
+  const ControllerModel free = Free(s);
+  VerifyOptions o;
+  o.samples = 20;
+  o.seed = 3;
+  std::optional<int> start;
+  const std::vector<NodeResult> nodes =
+      CheckNodes({&FencedModel(), &free, &Table().graph}, o, &start);
+  const NodeResult& n = nodes[2];
+  std::printf("[ node 2 ] %s\n", n.message.c_str());
+  ASSERT_TRUE(n.feasible) << n.message;
+  EXPECT_GT(n.sample, 0);
+  EXPECT_GE(n.samples_tried, 1);
+  EXPECT_GT(
+      (n.X_BA.translation() - Table().graph.nodes[2].X_BA.translation()).norm() +
+          Eigen::AngleAxisd(n.X_BA.linear().transpose() * Table().graph.nodes[2].X_BA.linear())
+              .angle(),
+      1e-4);
+  // The sample is compliant with the node's CF, and its joint vector is collision-free.
+  const ControllerModel& m = FencedModel();
+  const contact::ContactResult c = contact::DetectContacts(
+      m.a(), m.b(), m.X_WB() * n.X_BA, m.X_WB(), {m.params().contact_tolerance, false});
+  EXPECT_FALSE(c.penetrating);
+  EXPECT_EQ(c.cf, n.cf);
+  robot::CollisionWorkspace cws(m.scene());
+  EXPECT_FALSE(robot::FindFirstCollision(m.scene(), cws, n.q).has_value());
+  robot::RobotWorkspace rws(m.robot());
+  EXPECT_LT((m.PoseOfA(rws, n.q).matrix() - (m.X_WB() * n.X_BA).matrix()).norm(), 1e-8);
+  // The other nodes did not need samples.
+  for (const NodeResult& o2 : nodes) {
+    if (o2.id != 2) {
+      EXPECT_EQ(o2.sample, 0) << o2.id;
+    }
+  }
+}
+
+// Every witness trajectory replays: the forward kinematics of each row puts A in the row's CF,
+// consecutive rows are close in joint space, and it runs from the from-node's joint vector to
+// the to-node's.
+TEST(Verify, EveryWitnessTrajectoryReplays) {
+  const VerifyResult& r = OpenRun();
+  const ControllerModel m = Held(Table().scene);
+  robot::RobotWorkspace rws(m.robot());
+  const double tol = m.params().contact_tolerance;
+  for (const ArcResult& a : r.arcs) {
+    ASSERT_EQ(a.status, ArcStatus::kFeasible);
+    SCOPED_TRACE(::testing::Message() << "arc " << a.from << "->" << a.to);
+    const NodeResult &from = NodeOf(r, a.from), &to = NodeOf(r, a.to);
+    ASSERT_EQ(a.trajectory.front().q, from.q);
+    double largest_step = 0.0;
+    for (size_t i = 0; i < a.trajectory.size(); ++i) {
+      const control::TrajectoryPoint& p = a.trajectory[i];
+      ASSERT_TRUE(m.robot().IsWithinLimits(p.q)) << i;
+      const contact::ContactResult c =
+          contact::DetectContacts(m.a(), m.b(), m.PoseOfA(rws, p.q), m.X_WB(), {tol, false});
+      ASSERT_FALSE(c.penetrating) << i;
+      ASSERT_EQ(c.cf, p.cf) << "row " << i << ": " << c.cf.ToString();
+      ASSERT_TRUE(p.cf == from.cf || p.cf == to.cf) << "row " << i << ": " << p.cf.ToString();
+      if (i > 0) {
+        largest_step = std::max(largest_step, (p.q - a.trajectory[i - 1].q).cwiseAbs().maxCoeff());
+      }
+    }
+    EXPECT_LT(largest_step, 1e-4);  // rad; A's points move at most max_step (a few um) a step
+    EXPECT_EQ(a.trajectory.back().cf, to.cf);
+    const Pose X_end = m.PoseOfA(rws, a.trajectory.back().q), X_to = m.PoseOfA(rws, to.q);
+    double d = 0.0;
+    for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X_end * p - X_to * p).norm());
+    EXPECT_LE(d, m.params().goal_tolerance * (1 + 1e-9));
+    EXPECT_EQ(static_cast<int>(a.trajectory.size()), a.steps + 1 + 2)
+        << "one state per step, plus each phase's last state, which starts the next phase";
+  }
+}
+
+TEST(Verify, TheThreadCountNeverChangesTheResult) {
+  const std::string one = ResultToJson(FencedRun(Mode::kTraversal, 1)).dump(2);
+  const std::string two = ResultToJson(FencedRun(Mode::kTraversal, 2)).dump(2);
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one.find("seconds"), std::string::npos);
+}
+
+TEST(Verify, TraversalAndParallelModesAgreeOnSharedLabels) {
+  const VerifyResult& t = FencedRun(Mode::kTraversal, 2);
+  const VerifyResult& p = FencedRun(Mode::kParallel, 2);
+  EXPECT_EQ(t.reachable_nodes, p.reachable_nodes);
+  EXPECT_EQ(t.reachable_arcs, p.reachable_arcs);
+  int shared = 0;
+  for (size_t k = 0; k < t.arcs.size(); ++k) {
+    if (t.arcs[k].status == ArcStatus::kUnchecked || p.arcs[k].status == ArcStatus::kUnchecked) {
+      continue;
+    }
+    ++shared;
+    EXPECT_EQ(t.arcs[k].status, p.arcs[k].status) << k;
+    EXPECT_EQ(t.arcs[k].reason, p.arcs[k].reason) << k;
+    EXPECT_EQ(t.arcs[k].steps, p.arcs[k].steps) << k;
+    EXPECT_EQ(t.arcs[k].trajectory.size(), p.arcs[k].trajectory.size()) << k;
+  }
+  EXPECT_EQ(shared, 5);
+  for (size_t i = 0; i < t.nodes.size(); ++i) EXPECT_EQ(t.nodes[i].q, p.nodes[i].q) << i;
+}
+
+// The traversal checks only the arcs of the states it reaches: started at a node the fence
+// blocks, it reaches nothing and leaves every arc between feasible nodes unchecked.
+TEST(Verify, TheTraversalChecksOnlyWhatItReaches) {
+  VerifyOptions o;
+  o.start = 2;
+  o.samples = 0;
+  const VerifyResult r = Verify({&FencedModel(), nullptr, &Table().graph}, o);
+  EXPECT_EQ(r.start, std::optional<int>(2));
+  EXPECT_TRUE(r.reachable_nodes.empty());
+  int unchecked = 0;
+  for (const ArcResult& a : r.arcs) unchecked += a.status == ArcStatus::kUnchecked;
+  EXPECT_EQ(unchecked, 3);  // 0->1, 1->3, 3->4; the two arcs of node 2 are infeasible
+  VerifyOptions bad;
+  bad.start = 9;
+  EXPECT_THAT(
+      [&] {
+        Verify({&FencedModel(), nullptr, &Table().graph}, bad);
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("the start node 9 is not in the graph")));
+}
+
+// A second component, not connected to the rest: edge-face about the +y bottom edge (the -y
+// side lifts) and vertex-face at that edge's +x end, arc 5 -> 6. The traversal from the free
+// state never reaches it; the parallel run checks its arc too.
+TEST(Verify, TheParallelModeAlsoChecksWhatTheTraversalCannotReach) {
+  const TableCase& t = Table();
+  const ControllerModel& m = t.reference;
+  graph::ContactStateGraph g = t.graph;
+  const Pose flat = HeldCubeFlat();
+  const Vector3d c = flat.translation();
+  const Vector3d v_W = c + Vector3d(0.05, 0.05, -0.05);
+  const Pose p5 = RotatedAbout(flat, c + Vector3d(0, 0.05, -0.05), -kX, 5 * kDeg);
+  const Pose p6 = RotatedAbout(p5, v_W, kY, 5 * kDeg);
+  const auto top = FaceWithNormal(m.b(), m.X_WB(), kZ);
+  g.nodes.push_back({5, Cf({{PcType::kEdgeFace, EdgeBetween(m.a(), flat, -kZ, kY), top}}),
+                     m.X_WB().inverse() * p5});
+  g.nodes.push_back({6, Cf({{PcType::kVertexFace, NearestVertex(m.a(), flat, v_W), top}}),
+                     m.X_WB().inverse() * p6});
+  g.arcs.push_back({5, 6});
+  for (int id : {5, 6}) {
+    const contact::ContactResult r = contact::DetectContacts(
+        m.a(), m.b(), m.X_WB() * g.nodes[id].X_BA, m.X_WB(), {m.params().contact_tolerance, false});
+    ASSERT_EQ(r.cf, g.nodes[id].cf) << id << ": " << r.cf.ToString();
+  }
+  VerifyOptions o;
+  o.samples = 0;
+  o.threads = 2;
+  const VerifyResult tr = Verify({&m, nullptr, &g}, o);
+  o.mode = Mode::kParallel;
+  const VerifyResult pa = Verify({&m, nullptr, &g}, o);
+  ASSERT_EQ(tr.arcs.size(), 6u);
+  EXPECT_EQ(tr.arcs[5].status, ArcStatus::kUnchecked);
+  EXPECT_EQ(pa.arcs[5].status, ArcStatus::kFeasible) << pa.arcs[5].message;
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(tr.arcs[k].status, ArcStatus::kFeasible) << k;
+    EXPECT_EQ(tr.arcs[k].status, pa.arcs[k].status) << k;
+    EXPECT_EQ(tr.arcs[k].steps, pa.arcs[k].steps) << k;
+    EXPECT_EQ(tr.arcs[k].trajectory.size(), pa.arcs[k].trajectory.size()) << k;
+  }
+  EXPECT_EQ(tr.reachable_nodes, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(tr.reachable_nodes, pa.reachable_nodes);
+  EXPECT_EQ(tr.reachable_arcs, pa.reachable_arcs);
+  // The chosen joint vectors do not depend on the mode either.
+  for (size_t i = 0; i < tr.nodes.size(); ++i) EXPECT_EQ(tr.nodes[i].q, pa.nodes[i].q) << i;
+}
+
+TEST(Output, TrajectoryCsvHasTheJointNamesAndOneRowPerStep) {
+  const VerifyResult& r = OpenRun();
+  const ArcResult& a = ArcOf(r, 0, 1);
+  const std::string csv = TrajectoryCsv(a.trajectory, r.joint_names);
+  std::istringstream in(csv);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(header, "step,phase,joint_1,joint_2,joint_3,joint_4,joint_5,joint_6,cf");
+  EXPECT_THAT(first, ::testing::StartsWith("0,"));
+  EXPECT_THAT(first, HasSubstr(",\"{face-face("));
+  size_t rows = 0;
+  for (char ch : csv) rows += ch == '\n';
+  EXPECT_EQ(rows, a.trajectory.size() + 1);
+  EXPECT_EQ(ArcCsvName(3, 7), "arcs/arc_3_7.csv");
+}
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Output, TheResultDirectoryIsCompleteAndReplacesAnOldOne) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("cfverify_verify_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "arcs");
+  {
+    std::ofstream stale(dir / "arcs" / "arc_9_9.csv");
+    stale << "stale\n";
+  }
+  const VerifyResult& r = FencedRun(Mode::kTraversal, 2);
+  WriteResultDirectory(dir, Table().graph, r);
+  EXPECT_EQ(Slurp(dir / "result.json"), ResultToJson(r).dump(2) + "\n");
+  EXPECT_FALSE(fs::exists(dir / "arcs" / "arc_9_9.csv"));
+  EXPECT_TRUE(fs::exists(dir / "graph.dot"));
+  EXPECT_THAT(Slurp(dir / "graph.dot"), HasSubstr("n0 -> n2 [color=\"gray40\", style=\"dashed\"]"));
+  std::set<std::string> csvs;
+  for (const auto& e : fs::directory_iterator(dir / "arcs"))
+    csvs.insert(e.path().filename().string());
+  EXPECT_EQ(csvs, (std::set<std::string>{"arc_0_1.csv", "arc_1_3.csv", "arc_3_4.csv"}));
+  EXPECT_EQ(Slurp(dir / "arcs" / "arc_1_3.csv"),
+            TrajectoryCsv(ArcOf(r, 1, 3).trajectory, r.joint_names));
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::StartsWith(".tmp-")));
+  }
+  // A folder that cannot be made: an error, and nothing written.
+  std::ofstream(dir / "file") << "x";
+  EXPECT_THROW(WriteResultDirectory(dir / "file" / "out", Table().graph, r), Error);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace cfverify::verify

@@ -1,0 +1,26 @@
+#pragma once
+
+// What the scenario-based commands (verify, relax, demo) share: a scenario, its models and its
+// contact state graph (read from its file and validated, or generated).
+#include <filesystem>
+#include <ostream>
+
+#include "cfverify/graph/contact_state_graph.h"
+#include "cfverify/scenario/scenario.h"
+#include "cfverify/verify/verify.h"
+
+namespace cfverify::cli {
+
+struct LoadedScenario {
+  scenario::Scenario scenario;
+  scenario::ScenarioModels models;
+  graph::ContactStateGraph graph;
+
+  verify::Problem problem() const { return {models.held.get(), models.free.get(), &graph}; }
+};
+
+// Loads the scenario (which must have a robot), builds its models and reads and validates its
+// graph file, or generates the graph (progress and warnings on `log`).
+LoadedScenario LoadScenarioForVerification(const std::filesystem::path& path, std::ostream& log);
+
+}  // namespace cfverify::cli

@@ -2,9 +2,11 @@
 # libFuzzer program fuzz_NAME (scripts/fuzz.sh runs them). In every build a replay program runs
 # each target on the inputs under regressions/NAME/, which a fuzz run once crashed on, so that
 # the normal test suite keeps them fixed.
-set(fuzz_targets mesh urdf)
+set(fuzz_targets mesh urdf scenario graph)
 set(fuzz_deps_mesh cfverify::geometry cfverify::common)
 set(fuzz_deps_urdf cfverify::robot cfverify::common)
+set(fuzz_deps_scenario cfverify::scenario cfverify::common)
+set(fuzz_deps_graph cfverify::graph cfverify::contact cfverify::geometry cfverify::common)
 
 foreach(name IN LISTS fuzz_targets)
   if(CFVERIFY_FUZZ)

@@ -114,12 +114,14 @@ expect demo_runs 0 'output in' -- "$bin" demo -o "$tmp/demo"
 expect demo_peg_result 0 'cfverify.result/1' -- cat "$tmp/demo/peg_in_hole/result.json"
 expect demo_corner_result 0 'cfverify.result/1' -- cat "$tmp/demo/cube_in_corner/result.json"
 expect demo_corner_blocked 0 "hits obstacle 'plate'" -- cat "$tmp/demo/cube_in_corner/result.json"
+expect demo_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/demo/cube_in_corner/viewer.html"
 expect demo_svg 0 '<svg' -- cat "$tmp/demo/cube_in_corner/graph.svg"
 expect demo_no_temporaries 0 '^none$' -- bash -c "ls -A '$tmp/demo' '$tmp/demo/peg_in_hole' | grep -q '^\\.' || echo none"
 expect demo_json 0 '"feasible_arcs"' -- "$bin" demo -o "$tmp/demo2" --json
 # verify and relax on the corner scenario (a plate blocks states 2 and 3)
 corner=$data/scenarios/cube_in_corner.yaml
 expect verify_corner 0 '"reachable"' -- "$bin" verify "$corner" -o "$tmp/v" --json
+expect verify_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/v/viewer.html"
 expect verify_corner_csv 0 '^step,phase,' -- bash -c "head -n 1 '$tmp'/v/arcs/*.csv | sort -u"
 expect verify_threads_identical 0 '^same$' -- bash -c "'$bin' verify '$corner' -o '$tmp/v1' --threads 1 2>/dev/null && '$bin' verify '$corner' -o '$tmp/v2' --threads 2 2>/dev/null && cmp -s '$tmp/v1/result.json' '$tmp/v2/result.json' && echo same"
 expect verify_no_scenario nonzero 'no such scenario file' -- "$bin" verify "$tmp/none.yaml" -o "$tmp/v3"

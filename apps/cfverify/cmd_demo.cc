@@ -15,10 +15,11 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 #include "cli.h"
 #include "progress.h"
-#include "scenario_run.h"
+#include "viewer_output.h"
 
 namespace cfverify::cli {
 namespace {
@@ -79,7 +80,7 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       const fs::path file = DataDir() / "scenarios" / (std::string(s.name) + ".yaml");
       const fs::path out = fs::path(*out_dir) / s.name;
       log << "\n" << s.name << ": " << s.what << "\n";
-      LoadedScenario l = LoadScenarioForVerification(file, log);
+      verify::LoadedScenario l = verify::LoadScenarioForVerification(file, log);
       verify::VerifyOptions options;
       options.mode = verify::ParseMode(l.scenario.verify.mode);
       options.start = l.scenario.verify.start;
@@ -95,6 +96,7 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       for (const std::string& w : verify::WriteResultDirectory(out, l.graph, result)) {
         log << "  warning: " << w << "\n";
       }
+      WriteViewer(l, result, out);
       const Counts c = Count(result);
       log << "  " << c.feasible_nodes << " of " << c.nodes << " states feasible, "
           << c.feasible_arcs << " of " << c.arcs << " transitions feasible (" << c.infeasible_arcs
@@ -112,8 +114,8 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
         }
       }
       log << "  wrote " << (out / "result.json").string() << ", " << (out / "graph.svg").string()
-          << " and " << c.feasible_arcs << " witness motions in " << (out / "arcs").string()
-          << "\n";
+          << ", " << c.feasible_arcs << " witness motions in " << (out / "arcs").string()
+          << "\n  open " << (out / "viewer.html").string() << " in a browser to see them\n";
       doc["scenarios"].push_back({{"name", s.name},
                                   {"output", out.string()},
                                   {"nodes", c.nodes},

@@ -19,6 +19,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -30,10 +31,11 @@
 #include "cfverify/io/atomic_file.h"
 #include "cfverify/scenario/scenario.h"
 #include "cfverify/verify/checkpoint.h"
+#include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 #include "cli.h"
 #include "progress.h"
-#include "scenario_run.h"
+#include "viewer_output.h"
 
 namespace cfverify::cli {
 namespace {
@@ -97,6 +99,19 @@ std::string InputBytes(const scenario::Scenario& s) {
   return bytes;
 }
 
+// ".tmp-<pid>-<number>": a staging folder of verify::WriteResultDirectory.
+bool IsStagingName(std::string_view name) {
+  if (!name.starts_with(".tmp-")) return false;
+  name.remove_prefix(5);
+  const size_t dash = name.find('-');
+  auto digits = [](std::string_view s) {
+    return !s.empty() &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  return dash != std::string_view::npos && digits(name.substr(0, dash)) &&
+         digits(name.substr(dash + 1));
+}
+
 // Holds an exclusive lock on the output folder for the whole run, so that two runs never
 // write the same journal; removes what a killed earlier run left of its staging folders.
 class OutputFolderLock {
@@ -126,7 +141,10 @@ class OutputFolderLock {
     const std::string journal_tmp = StrCat(".", verify::kCheckpointFileName, ".tmp-");
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
       const std::string name = e.path().filename().string();
-      if (name.starts_with(".tmp-") || name.starts_with(journal_tmp)) fs::remove_all(e.path(), ec);
+      if ((e.is_directory(ec) && IsStagingName(name)) ||
+          (e.is_regular_file(ec) && name.starts_with(journal_tmp))) {
+        fs::remove_all(e.path(), ec);
+      }
     }
   }
   ~OutputFolderLock() { ::close(fd_); }
@@ -160,7 +178,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
   AddJsonFlag(*cmd, ctx);
   cmd->callback([args, &ctx] {
     const auto t0 = std::chrono::steady_clock::now();
-    LoadedScenario l = LoadScenarioForVerification(args->scenario, std::cerr);
+    verify::LoadedScenario l = verify::LoadScenarioForVerification(args->scenario, std::cerr);
     verify::VerifyOptions options = Options(l.scenario.verify, *args);
 
     // The checkpoint journal: continued with --resume, else started afresh.
@@ -176,7 +194,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
       if (restored.ignored_bytes > 0) {
         std::cerr << "note: " << journal.string() << ": ignored " << restored.ignored_bytes
                   << " bytes from line " << restored.ignored_line
-                  << " on (a record cut short when the run was stopped)\n";
+                  << " on (a record cut short by the interruption, or malformed)\n";
       }
       writer = verify::CheckpointWriter::Append(journal, restored.valid_bytes);
     } else {
@@ -199,6 +217,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
     }
     const std::vector<std::string> warnings =
         verify::WriteResultDirectory(args->out, l.graph, result);
+    WriteViewer(l, result, args->out);
     writer->Remove();
     for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
     std::cerr << verify::Summary(result);
@@ -227,7 +246,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
   AddJsonFlag(*relax, ctx);
   relax->callback([rargs, from, to, &ctx] {
     std::ostream& log = ctx.json ? std::cerr : std::cout;
-    LoadedScenario l = LoadScenarioForVerification(rargs->scenario, std::cerr);
+    verify::LoadedScenario l = verify::LoadScenarioForVerification(rargs->scenario, std::cerr);
     const verify::VerifyOptions options = Options(l.scenario.verify, *rargs);
     const bool arc = std::find(l.graph.arcs.begin(), l.graph.arcs.end(),
                                graph::GraphArc{*from, *to}) != l.graph.arcs.end();

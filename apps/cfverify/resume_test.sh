@@ -87,13 +87,12 @@ for sig in KILL TERM INT; do
   [ "$lines" -ge "$want" ] && [ "$lines" -lt "$full" ]
   check "sig$sig: killed midway" $? "$lines complete journal lines, wanted $want to $((full - 1))"
   # Nothing half-written: the journal, and the previous complete result directory or none.
-  leftovers=$(cd "$B" && ls -A | grep -v -x -e "$journal_name" -e result.json -e graph.dot \
-    -e graph.svg -e arcs)
+  leftovers=$(cd "$B" && ls -A | grep -e '\.tmp-')
   [ -z "$leftovers" ]
   check "sig$sig: no temporary files" $? "$leftovers"
   if [ $first = 1 ]; then
-    [ ! -e "$B/result.json" ] && [ ! -e "$B/arcs" ]
-    check "sig$sig: no result.json yet" $?
+    [ "$(cd "$B" && ls -A)" = "$journal_name" ]
+    check "sig$sig: only the journal, no result.json yet" $? "$(cd "$B" && ls -A | tr '\n' ' ')"
   else
     same_results "$A" "$B"
     check "sig$sig: the old result directory is intact" $?

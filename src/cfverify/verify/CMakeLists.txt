@@ -1,7 +1,7 @@
 # The verification layer: node check, arc check, Feasibility-Check traversal and the parallel
 # run, and the result directory (docs/verification.md).
 cfverify_add_library(verify
-  SOURCES verify.cc result_dir.cc checkpoint.cc
+  SOURCES verify.cc result_dir.cc checkpoint.cc scenario_problem.cc
   PUBLIC_DEPS cfverify::graph cfverify::scenario cfverify::control cfverify::robot
               cfverify::contact cfverify::io cfverify::common
   PRIVATE_DEPS TBB::tbb)
@@ -12,4 +12,9 @@ cfverify_add_test(cfverify_verify_test
 
 cfverify_add_test(cfverify_checkpoint_test
   SOURCES checkpoint_test.cc
+  DEPS cfverify::verify)
+
+# The bundled scenarios of the demo: their witness CSVs, read back, replay.
+cfverify_add_test(cfverify_bundled_scenarios_test
+  SOURCES bundled_scenarios_test.cc
   DEPS cfverify::verify)

@@ -1,10 +1,10 @@
-#include "scenario_run.h"
+#include "cfverify/verify/scenario_problem.h"
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/graph/generation.h"
 
-namespace cfverify::cli {
+namespace cfverify::verify {
 
 LoadedScenario LoadScenarioForVerification(const std::filesystem::path& path, std::ostream& log) {
   LoadedScenario l;
@@ -35,4 +35,4 @@ LoadedScenario LoadScenarioForVerification(const std::filesystem::path& path, st
   return l;
 }
 
-}  // namespace cfverify::cli
+}  // namespace cfverify::verify

@@ -493,8 +493,9 @@ CheckpointContents ReadCheckpoint(const fs::path& path, std::string_view fingerp
 
 std::unique_ptr<CheckpointWriter> CheckpointWriter::Create(const fs::path& path,
                                                            std::string_view fingerprint) {
-  io::WriteFileAtomically(path, HeaderLine(fingerprint));
-  return Append(path, std::string(HeaderLine(fingerprint)).size());
+  const std::string header = HeaderLine(fingerprint);
+  io::WriteFileAtomically(path, header);
+  return Append(path, header.size());
 }
 
 std::unique_ptr<CheckpointWriter> CheckpointWriter::Append(const fs::path& path,

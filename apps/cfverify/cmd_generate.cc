@@ -1,8 +1,6 @@
 // `cfverify generate SCENARIO -o GRAPH.json [--seed S] [--threads T] [--json]`: generates the
 // contact state graph of the scenario's free A and fixed B from the seeds its
 // `graph: {generate: {seeds, auto_seeds}}` gives, and writes the graph file (docs/generation.md).
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -20,6 +18,7 @@
 #include "cfverify/graph/generation.h"
 #include "cfverify/scenario/scenario.h"
 #include "cli.h"
+#include "progress.h"
 
 namespace cfverify::cli {
 namespace {
@@ -29,35 +28,6 @@ struct GenerateArgs {
   std::string out;
   std::optional<std::uint64_t> seed;
   std::optional<int> threads;
-};
-
-// A one-line progress bar on stderr, only when it is a terminal.
-class GenerationProgress {
- public:
-  GenerationProgress() : enabled_(::isatty(STDERR_FILENO) == 1) {}
-  ~GenerationProgress() { Finish(); }
-  bool enabled() const { return enabled_; }
-  void Update(int done, int total) {
-    if (!enabled_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (shown_ && done < total && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    total = std::max(1, total);
-    const int width = 30, filled = width * std::min(done, total) / total;
-    std::fprintf(stderr, "\r[%s%s] relaxations %d/%d", std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), done, total);
-    std::fflush(stderr);
-    shown_ = true;
-  }
-  void Finish() {
-    if (shown_) std::fprintf(stderr, "\n");
-    shown_ = false;
-  }
-
- private:
-  bool enabled_ = false;
-  bool shown_ = false;
-  std::chrono::steady_clock::time_point last_;
 };
 
 }  // namespace
@@ -95,8 +65,12 @@ void RegisterGenerateCommand(CLI::App& app, CliContext& ctx) {
     options.auto_seeds = s.graph.generate->auto_seeds;
     options.seed = args->seed.value_or(s.verify.seed);
     options.threads = args->threads.value_or(s.verify.threads);
-    GenerationProgress bar;
-    if (bar.enabled()) options.progress = [&bar](int done, int total) { bar.Update(done, total); };
+    ProgressBar bar;
+    if (bar.enabled()) {
+      options.progress = [&bar](int done, int total) {
+        bar.Update(done, total, StrCat("relaxations ", done, "/", total));
+      };
+    }
     graph::GenerationStats stats;
     const graph::ContactStateGraph g = graph::GenerateGraph(*models.free, options, &stats);
     bar.Finish();

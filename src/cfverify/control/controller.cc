@@ -21,6 +21,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/random.h"
 
 namespace cfverify::control {
 
@@ -625,16 +626,6 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
 
 namespace {
 
-// Uniform in [0, 1) from the generator's top 53 bits: the same on every platform.
-double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-Vector3d RandomUnitVector(std::mt19937_64& rng) {
-  const double z = 2.0 * Uniform(rng) - 1.0;
-  const double phi = 2.0 * std::numbers::pi * Uniform(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
-
 // A random direction orthogonal to the constraining springs' normals (so that the random force
 // moves A along its CF instead of pressing into it); unconstrained when they span everything.
 Vector3d RandomEscapeDirection(const ControllerWorkspace& ws, std::mt19937_64& rng) {
@@ -718,7 +709,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     escape = Escape::kPush;
     command.random_force_W = P.escape_force * RandomEscapeDirection(ws, rng);
     const double distance =
-        P.escape_min_distance + Uniform(rng) * (P.escape_max_distance - P.escape_min_distance);
+        P.escape_min_distance + Uniform01(rng) * (P.escape_max_distance - P.escape_min_distance);
     escape_left = std::max(1, static_cast<int>(std::ceil(distance / m.max_step())));
   };
   Pose window_start = state.X_WA;

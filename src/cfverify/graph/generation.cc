@@ -18,6 +18,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/random.h"
 #include "cfverify/control/relaxation.h"
 #include "cfverify/graph/neighbour_rules.h"
 
@@ -36,13 +37,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 // ---- Stable hashing of the random streams (never std::hash: it differs between libraries) ----
-
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 std::uint64_t Fnv1a(std::uint64_t h, std::string_view s) {
   for (const unsigned char c : s) {
@@ -63,9 +57,6 @@ std::uint64_t StreamSeed(std::uint64_t seed, std::string_view what, std::string_
   h = Fnv1a(h, y);
   return SplitMix64(h);
 }
-
-// Uniform in [0, 1) from the generator's raw outputs (portable, unlike the distributions).
-double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // ---- Models and workspaces ----
 
@@ -237,18 +228,12 @@ SettleResult Settle(const ControllerModel& m, ControllerWorkspace& ws, Pose X_BA
 
 // A uniformly random rotation (Shoemake) from the generator's raw outputs.
 Eigen::Quaterniond RandomRotation(std::mt19937_64& rng) {
-  const double u1 = Uniform(rng), u2 = Uniform(rng), u3 = Uniform(rng);
+  const double u1 = Uniform01(rng), u2 = Uniform01(rng), u3 = Uniform01(rng);
   const double two_pi = 2.0 * std::numbers::pi;
   const double s1 = std::sqrt(1.0 - u1), s2 = std::sqrt(u1);
   return Eigen::Quaterniond(s2 * std::cos(two_pi * u3), s1 * std::sin(two_pi * u2),
                             s1 * std::cos(two_pi * u2), s2 * std::sin(two_pi * u3))
       .normalized();
-}
-
-Vector3d RandomDirection(std::mt19937_64& rng) {
-  const double z = 2.0 * Uniform(rng) - 1.0, phi = 2.0 * std::numbers::pi * Uniform(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
 struct SeedJob {
@@ -342,7 +327,7 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     std::mt19937_64 rng(StreamSeed(options.seed, "auto", std::to_string(k)));
     SeedJob j;
     const Eigen::Quaterniond q = RandomRotation(rng);
-    const Vector3d u = RandomDirection(rng);
+    const Vector3d u = RandomUnitVector(rng);
     const Vector3d p_BC = box_b.center() + radius * u;
     j.X_BA = Pose::Identity();
     j.X_BA.linear() = q.toRotationMatrix();

@@ -23,6 +23,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/random.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/contact_json.h"
 #include "cfverify/robot/collision.h"
@@ -78,23 +79,7 @@ std::string_view ArcStatusName(ArcStatus status) {
 
 namespace {
 
-std::uint64_t SplitMix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 constexpr std::uint64_t kNodeSalt = 0x6e6f64652d636865ULL;  // node checks' own seed stream
-
-double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-Vector3d RandomUnitVector(std::mt19937_64& rng) {
-  const double z = 2.0 * Uniform(rng) - 1.0;
-  const double phi = 2.0 * std::numbers::pi * Uniform(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -251,9 +236,9 @@ ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const C
 // A random pose near X_BA: A turned about its reference point, then moved.
 Pose PerturbedPose(const ControllerModel& m, const Pose& X_BA, double translation, double rotation,
                    std::mt19937_64& rng) {
-  const Vector3d t = RandomUnitVector(rng) * (translation * std::cbrt(Uniform(rng)));
+  const Vector3d t = RandomUnitVector(rng) * (translation * std::cbrt(Uniform01(rng)));
   const Vector3d axis = RandomUnitVector(rng);
-  const double angle = rotation * Uniform(rng);
+  const double angle = rotation * Uniform01(rng);
   Pose R = Pose::Identity();
   R.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
   return Eigen::Translation3d(t) * X_BA * Eigen::Translation3d(m.p_AC()) * R *
@@ -546,7 +531,7 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
 }  // namespace
 
 std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return SplitMix(SplitMix(SplitMix(seed) ^ a) ^ b);
+  return SplitMix64(SplitMix64(SplitMix64(seed) ^ a) ^ b);
 }
 
 std::vector<NodeResult> CheckNodes(const Problem& problem, const VerifyOptions& options,

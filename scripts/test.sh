@@ -18,4 +18,9 @@ if [ "${1:-}" = --sanitize ]; then
 elif [ "${1:-}" = --tsan ]; then
   export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
 fi
-ctest --test-dir "$build_dir" --output-on-failure -j "${JOBS:-$(nproc)}"
+filter=()
+if [ "${1:-}" = --tsan ]; then
+  # The tests of the parallel paths (build.sh --tsan builds only these).
+  filter=(-R '^(Generation|NeighbourRules|Verify|Output|Resume|Checkpoint|Demo/BundledScenario)')
+fi
+ctest --test-dir "$build_dir" --output-on-failure -j "${JOBS:-$(nproc)}" "${filter[@]}"

@@ -16,8 +16,9 @@ inline bool BoxesOverlap(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d
   const auto& a1 = a.max();
   const auto& b0 = b.min();
   const auto& b1 = b.max();
-  return (a0.x() <= b1.x()) & (b0.x() <= a1.x()) & (a0.y() <= b1.y()) & (b0.y() <= a1.y()) &
-         (a0.z() <= b1.z()) & (b0.z() <= a1.z());
+  const int overlap = int{a0.x() <= b1.x()} & int{b0.x() <= a1.x()} & int{a0.y() <= b1.y()} &
+                      int{b0.y() <= a1.y()} & int{a0.z() <= b1.z()} & int{b0.z() <= a1.z()};
+  return overlap != 0;
 }
 
 // A static bounding-volume hierarchy of axis-aligned boxes (median split on the longest axis).

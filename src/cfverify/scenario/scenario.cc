@@ -448,7 +448,10 @@ void ReadController(const Reader& r, const Value& v, Scenario& s) {
   std::vector<std::string_view> names;
   for (const ParamField& f : kParamFields) names.push_back(f.name);
   const Map map = r.ReadMap(v, names);
-  for (const auto& [name, value] : map.entries) {
+  for (const auto& entry : map.entries) {
+    // Named, not a structured binding: lambdas cannot capture those before Clang 16.
+    const auto& name = entry.first;
+    const auto& value = entry.second;
     for (const ParamField& f : kParamFields) {
       if (f.name != name) continue;
       std::visit(

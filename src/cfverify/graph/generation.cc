@@ -12,12 +12,9 @@
 #include <string>
 #include <string_view>
 
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/parallel.h"
 #include "cfverify/common/random.h"
 #include "cfverify/control/relaxation.h"
 #include "cfverify/graph/neighbour_rules.h"
@@ -86,11 +83,16 @@ std::unique_ptr<ControllerModel> SettleModel(const ControllerModel& m) {
   return std::make_unique<ControllerModel>(a, b, m.X_WB(), p);
 }
 
+// One controller workspace per worker of ParallelFor, made when the worker first needs it.
 struct Workspaces {
-  explicit Workspaces(const ControllerModel& m)
-      : ets([&m] { return std::make_unique<ControllerWorkspace>(m); }) {}
-  ControllerWorkspace& local() { return *ets.local(); }
-  tbb::enumerable_thread_specific<std::unique_ptr<ControllerWorkspace>> ets;
+  Workspaces(const ControllerModel& m, int workers) : model(&m), by_worker(workers) {}
+  ControllerWorkspace& of(int worker) {
+    auto& ws = by_worker[worker];
+    if (!ws) ws = std::make_unique<ControllerWorkspace>(*model);
+    return *ws;
+  }
+  const ControllerModel* model;
+  std::vector<std::unique_ptr<ControllerWorkspace>> by_worker;
 };
 
 ContactResult Detect(const ControllerModel& m, const Pose& X_BA, bool distance = false) {
@@ -306,10 +308,10 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
   GenerationStats st;
   const std::unique_ptr<ControllerModel> gen = GenerationModel(model);
   const ControllerModel& m = *gen;
-  Workspaces workspaces(m);
+  const int workers = ResolveThreads(options.threads);
+  Workspaces workspaces(m, workers);
   const std::unique_ptr<ControllerModel> settle_model = SettleModel(m);
-  Workspaces settle_workspaces(*settle_model);
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  Workspaces settle_workspaces(*settle_model, workers);
 
   // ---- Seeds ----
   std::vector<SeedJob> seed_jobs;
@@ -339,13 +341,11 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     seed_jobs.push_back(j);
   }
   std::vector<SettleResult> settled(seed_jobs.size());
-  arena.execute([&] {
-    tbb::parallel_for(size_t{0}, seed_jobs.size(), [&](size_t i) {
-      if (!seed_jobs[i].valid) return;
-      std::mt19937_64 rng(seed_jobs[i].rng_seed);
-      settled[i] =
-          Settle(*settle_model, settle_workspaces.local(), seed_jobs[i].X_BA, seed_jobs[i].d, rng);
-    });
+  ParallelFor(workers, seed_jobs.size(), [&](size_t i, int worker) {
+    if (!seed_jobs[i].valid) return;
+    std::mt19937_64 rng(seed_jobs[i].rng_seed);
+    settled[i] =
+        Settle(*settle_model, settle_workspaces.of(worker), seed_jobs[i].X_BA, seed_jobs[i].d, rng);
   });
 
   ContactStateGraph graph;
@@ -400,27 +400,26 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     total += static_cast<int>(jobs.size());
     st.hypotheses += static_cast<int>(jobs.size());
     std::vector<JobResult> results(jobs.size());
-    arena.execute([&] {
-      tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t i) {
-        const auto t = Clock::now();
-        const GraphNode& node = graph.nodes[jobs[i].from];
-        control::RelaxationRequest req;
-        req.from = node.cf;
-        req.to = jobs[i].to;
-        req.X_WA_start = node.X_BA;
-        std::mt19937_64 rng(
-            StreamSeed(options.seed, "relax", node.cf.ToString(), jobs[i].to.ToString()));
-        const control::RelaxationResult r = control::RunRelaxation(m, workspaces.local(), req, rng);
-        JobResult& out = results[i];
-        out.ok = r.ok() && r.final_cf == jobs[i].to;
-        out.X_BA = r.X_WA_final;
-        out.steps = r.steps[0] + r.steps[1] + r.steps[2];
-        out.seconds = std::chrono::duration<double>(Clock::now() - t).count();
-        if (options.progress) {
-          std::lock_guard<std::mutex> lock(progress_mutex);
-          options.progress(++done, total);
-        }
-      });
+    ParallelFor(workers, jobs.size(), [&](size_t i, int worker) {
+      const auto t = Clock::now();
+      const GraphNode& node = graph.nodes[jobs[i].from];
+      control::RelaxationRequest req;
+      req.from = node.cf;
+      req.to = jobs[i].to;
+      req.X_WA_start = node.X_BA;
+      std::mt19937_64 rng(
+          StreamSeed(options.seed, "relax", node.cf.ToString(), jobs[i].to.ToString()));
+      const control::RelaxationResult r =
+          control::RunRelaxation(m, workspaces.of(worker), req, rng);
+      JobResult& out = results[i];
+      out.ok = r.ok() && r.final_cf == jobs[i].to;
+      out.X_BA = r.X_WA_final;
+      out.steps = r.steps[0] + r.steps[1] + r.steps[2];
+      out.seconds = std::chrono::duration<double>(Clock::now() - t).count();
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        options.progress(++done, total);
+      }
     });
     // Merge in the canonical order: by parent id, then by CF_j (the order jobs were listed in).
     std::vector<int> next;

@@ -13,16 +13,13 @@
 #include <set>
 #include <sstream>
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/parallel.h"
 #include "cfverify/common/random.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/contact_json.h"
@@ -329,30 +326,16 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
   return r;
 }
 
-int Threads(const VerifyOptions& options) {
-  return options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-}
+int Threads(const VerifyOptions& options) { return ResolveThreads(options.threads); }
 
-// Runs body(i, workspace) for i in [0, n) on `threads` threads, each with its own workspace.
+// Runs body(i, workspace) for i in [0, n) on `threads` workers, each with its own workspace.
 template <typename Body>
 void ParallelFor(const Problem& p, int threads, size_t n, Body body) {
-  if (n == 0) return;
-  tbb::enumerable_thread_specific<std::unique_ptr<ThreadWorkspace>> workspaces;
-  auto run = [&](size_t i) {
-    auto& ws = workspaces.local();
+  std::vector<std::unique_ptr<ThreadWorkspace>> workspaces(ResolveThreads(threads));
+  cfverify::ParallelFor(threads, n, [&](size_t i, int worker) {
+    auto& ws = workspaces[worker];
     if (!ws) ws = std::make_unique<ThreadWorkspace>(p);
     body(i, *ws);
-  };
-  if (threads <= 1) {
-    for (size_t i = 0; i < n; ++i) run(i);
-    return;
-  }
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t i = r.begin(); i != r.end(); ++i) run(i);
-                      });
   });
 }
 

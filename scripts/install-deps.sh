@@ -54,6 +54,11 @@ if [ -f "$stamp" ] && cmp -s "$stamp" "$viewer_dir/package-lock.json"; then
   echo "install-deps.sh: viewer/node_modules up to date"
 else
   echo "install-deps.sh: npm ci in viewer/"
+  # Node.js trusts only its own bundled roots unless told otherwise: let it also trust the
+  # system's (where a site's own certificate authority is installed).
+  if [ -z "${NODE_EXTRA_CA_CERTS:-}" ] && [ -f /etc/ssl/certs/ca-certificates.crt ]; then
+    export NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
+  fi
   (cd "$viewer_dir" && npm ci --no-audit --no-fund)
   cp "$viewer_dir/package-lock.json" "$stamp"
 fi

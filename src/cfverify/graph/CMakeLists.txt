@@ -13,3 +13,11 @@ cfverify_add_test(cfverify_graph_test
 cfverify_add_test(cfverify_generation_test
   SOURCES neighbour_rules_test.cc generation_test.cc
   DEPS cfverify::graph)
+
+# GCC 12 with ASan reports -Wmaybe-uninitialized inside libstdc++ for this test's std::regex (the
+# std::function its automaton holds): a false positive of the instrumented build. The release
+# build keeps the warning on for it.
+if(CFVERIFY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13 AND TARGET cfverify_graph_test)
+  set_source_files_properties(graph_dot_test.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()

@@ -21,6 +21,7 @@
 #include "cfverify/common/error.h"
 #include "cfverify/control/test_cases.h"
 #include "cfverify/control/test_util.h"
+#include "cfverify/verify/test_graphs.h"
 
 namespace cfverify::verify {
 namespace {
@@ -33,66 +34,21 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 using ::testing::HasSubstr;
 using namespace control::testing;
+using namespace verify::testing;
 
-// ---- The hand-made graph of verify_test.cc: the 10 cm cube on a table, held by the Kuka 361,
-// with a fence beside the cube's -y face that blocks node 2's own configuration (sampling
-// finds another one) ----
-struct TableCase {
-  Scene scene = HeldTable();
-  ControllerModel reference = Held(scene);
-  graph::ContactStateGraph graph;
-
-  TableCase() {
-    const ControllerModel& m = reference;
-    const Pose flat = HeldCubeFlat();
-    const Vector3d c = flat.translation();
-    const auto top = FaceWithNormal(m.b(), m.X_WB(), kZ);
-    const auto bottom = FaceWithNormal(m.a(), flat, -kZ);
-    const auto edge_x = EdgeBetween(m.a(), flat, -kZ, -kX);
-    const auto edge_y = EdgeBetween(m.a(), flat, -kZ, -kY);
-    const Vector3d v_W = c + Vector3d(-0.05, 0.05, -0.05);
-    const auto v = NearestVertex(m.a(), flat, v_W);
-    const Pose p1 = RotatedAbout(flat, c + Vector3d(-0.05, 0, -0.05), -kY, 5 * kDeg);
-    const Pose p2 = RotatedAbout(flat, c + Vector3d(0, -0.05, -0.05), kX, 5 * kDeg);
-    const Pose p3 = RotatedAbout(p1, v_W, -kX, 5 * kDeg);
-    const Pose p4 = At({0, 0, 0.002}) * p3;
-    const std::vector<Pose> X_WA = {flat, p1, p2, p3, p4};
-    const std::vector<ContactFormation> cfs = {
-        Cf({{PcType::kFaceFace, bottom, top}}), Cf({{PcType::kEdgeFace, edge_x, top}}),
-        Cf({{PcType::kEdgeFace, edge_y, top}}), Cf({{PcType::kVertexFace, v, top}}),
-        ContactFormation{}};
-    for (int id = 0; id < 5; ++id) {
-      graph.nodes.push_back({id, cfs[id], m.X_WB().inverse() * X_WA[id]});
-    }
-    graph.arcs = {{0, 1}, {0, 2}, {1, 3}, {2, 4}, {3, 4}};
-  }
-};
-
-const TableCase& TableGraph() {
-  static const TableCase c;
-  return c;
-}
-
+// ---- The hand-made graph (test_graphs.h), with the fence beside the cube's -y face that
+// blocks node 2's own configuration (sampling finds another one) ----
 const ControllerModel& FencedModel() {
-  static const ControllerModel m = [] {
-    const Scene& s = TableGraph().scene;
-    const Vector3d c = HeldCubeFlat().translation();
-    robot::EnvironmentObject fence{"fence", robot::ObjectShape::Box({0.06, 0.004, 0.04}),
-                                   At({c.x(), c.y() - 0.05 - 0.0055, 0.685})};
-    control::HeldSetup held{
-        control::MakeHeldScene(Kuka361(), *s.cube, *s.b, KukaGrasp(), s.X_WB, {fence}),
-        KukaGrasp()};
-    return ControllerModel(s.cube, s.b, s.X_WB, std::move(held));
-  }();
+  static const ControllerModel m = HeldWith(Table().scene, {Fence()});
   return m;
 }
 
 const ControllerModel& FreeModel() {
-  static const ControllerModel m = Free(TableGraph().scene);
+  static const ControllerModel m = Free(Table().scene);
   return m;
 }
 
-Problem TheProblem() { return {&FencedModel(), &FreeModel(), &TableGraph().graph}; }
+Problem TheProblem() { return {&FencedModel(), &FreeModel(), &Table().graph}; }
 
 VerifyOptions BaseOptions(Mode mode = Mode::kTraversal) {
   VerifyOptions o;
@@ -320,7 +276,7 @@ TEST(Checkpoint, APartialLastLineIsIgnoredAndCutOffBeforeAppending) {
 TEST(Checkpoint, AFingerprintMismatchIsDetected) {
   TempDir dir;
   const fs::path journal = dir.path / std::string(kCheckpointFileName);
-  const graph::ContactStateGraph& g = TableGraph().graph;
+  const graph::ContactStateGraph& g = Table().graph;
   const VerifyOptions o = BaseOptions();
   const std::string fp = InputFingerprint("scenario bytes", g, o);
   EXPECT_EQ(fp.size(), 16u);

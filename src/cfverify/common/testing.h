@@ -2,7 +2,12 @@
 
 // Test helpers shared by the layers' GoogleTest suites (tests only).
 
+#include <stdlib.h>
+
+#include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -21,3 +26,28 @@
       EXPECT_THAT(std::string(e.what()), matcher);                   \
     }                                                                \
   } while (0)
+
+namespace cfverify::testing {
+
+// A fresh empty folder under the system's temporary folder, named `prefix-XXXXXX`, removed with
+// everything in it when the object goes.
+class TempFolder {
+ public:
+  explicit TempFolder(const std::string& prefix = "cfverify-test") {
+    std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempFolder(const TempFolder&) = delete;
+  TempFolder& operator=(const TempFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace cfverify::testing

@@ -90,24 +90,6 @@ fs::path GraphData(const std::string& name) {
   return control::testing::DataDir() / "graphs" / "test" / name;
 }
 
-// A fresh empty folder under the system's temp folder, removed at the end of the test.
-class TempFolder {
- public:
-  TempFolder() {
-    std::string tmpl = (fs::temp_directory_path() / "cfverify-graph-test-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 // ---- The parts' geometry as the tests assume it ----
 
 TEST_F(CubeOnBox, DetectionGivesTheHandBuiltCfs) {
@@ -505,7 +487,7 @@ TEST_F(CubeOnBox, FixturesValidateAsTheirNamesSay) {
 }
 
 TEST_F(CubeOnBox, SaveThenLoadGivesTheSameGraph) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-graph-test");
   const fs::path path = tmp.path() / "g.json";
   SaveGraphFile(path, Good());
   const ContactStateGraph back = LoadGraphFile(path);
@@ -527,7 +509,7 @@ TEST_F(CubeOnBox, SaveThenLoadGivesTheSameGraph) {
 }
 
 TEST_F(CubeOnBox, SaveErrors) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-graph-test");
   EXPECT_CFV_ERROR(SaveGraphFile(tmp.path() / "missing" / "g.json", Good()), ErrorCode::kIoError,
                    HasSubstr("g.json"));
   ContactStateGraph bad = Good();

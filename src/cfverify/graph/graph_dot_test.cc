@@ -97,23 +97,6 @@ std::string ReadFile(const fs::path& path) {
   return text.str();
 }
 
-class TempFolder {
- public:
-  TempFolder() {
-    std::string tmpl = (fs::temp_directory_path() / "cfverify-dot-test-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 TEST(GraphDot, OneStatementPerNodeAndPerArc) {
   const ContactStateGraph g = CubeGraph();
   const std::string dot = GraphToDot(g);
@@ -192,7 +175,7 @@ TEST(GraphDot, DeterministicWhateverTheOrder) {
 }
 
 TEST(GraphDot, RenderSvgWritesAnSvgFile) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-dot-test");
   DotStyle style;
   style.title = R"(quotes " and \ backslashes)";
   style.node_notes[0] = "note \"here\"";
@@ -209,20 +192,20 @@ TEST(GraphDot, RenderSvgWritesAnSvgFile) {
 }
 
 TEST(GraphDot, RenderSvgIntoAMissingFolderIsAnIoError) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-dot-test");
   EXPECT_CFV_ERROR(RenderSvg(GraphToDot(CubeGraph()), tmp.path() / "missing" / "g.svg"),
                    ErrorCode::kIoError, HasSubstr("g.svg"));
 }
 
 TEST(GraphDot, RenderSvgQuotesDotsErrors) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-dot-test");
   EXPECT_CFV_ERROR(RenderSvg("digraph { a -> }", tmp.path() / "g.svg"), ErrorCode::kIoError,
                    AllOf(HasSubstr("g.svg"), HasSubstr("dot -Tsvg"), HasSubstr("syntax error")));
   EXPECT_FALSE(fs::exists(tmp.path() / "g.svg"));
 }
 
 TEST(GraphDot, RenderSvgWithoutDotIsAnIoError) {
-  TempFolder tmp;
+  const cfverify::testing::TempFolder tmp("cfverify-dot-test");
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";
   ::setenv("PATH", tmp.path().c_str(), 1);  // an empty folder: no `dot` on the path

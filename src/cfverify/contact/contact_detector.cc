@@ -45,21 +45,30 @@ bool InsideFace(const ContactGeometry& g, int face, const Vector2d& q) {
   return inside;
 }
 
-struct FacePointInfo {
-  bool inside = false;
-  double boundary = kInf;         // distance to the nearest boundary segment
-  double convex_boundary = kInf;  // distance to the nearest segment on a convex edge
-};
+// Squared distance from q to the segment a-b, in 2-D.
+double PointSegmentSquaredDistance2d(const Vector2d& q, const Vector2d& a, const Vector2d& b) {
+  const Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - q).squaredNorm();
+}
 
-FacePointInfo QueryFacePoint(const ContactGeometry& g, int face, const Vector2d& q) {
-  FacePointInfo info;
-  info.inside = InsideFace(g, face, q);
+// Distance from q to the nearest boundary segment of a face.
+double FaceBoundaryDistance(const ContactGeometry& g, int face, const Vector2d& q) {
+  double d2 = kInf;
   for (const auto& s : g.face_segments(face)) {
-    const double d = geometry::PointSegmentDistance2d(q, s.a, s.b);
-    info.boundary = std::min(info.boundary, d);
-    if (s.convex) info.convex_boundary = std::min(info.convex_boundary, d);
+    d2 = std::min(d2, PointSegmentSquaredDistance2d(q, s.a, s.b));
   }
-  return info;
+  return std::sqrt(d2);
+}
+
+// q lies over the face or within tol of its boundary.
+bool OverOrNearFace(const ContactGeometry& g, int face, const Vector2d& q, double tol) {
+  if (InsideFace(g, face, q)) return true;
+  for (const auto& s : g.face_segments(face)) {
+    if (PointSegmentSquaredDistance2d(q, s.a, s.b) <= tol * tol) return true;
+  }
+  return false;
 }
 
 // A point p (in the frame of g) touches face f of g: it lies within tol of the face's plane,
@@ -69,13 +78,13 @@ bool PointTouchesFace(const ContactGeometry& g, int face, const Vector3d& p, dou
   const BrepFace& f = g.poly().faces()[face];
   if (std::abs(f.normal_P.dot(p) - f.offset) > tol) return false;
   const Vector2d q = FaceUv(f, p);
-  double boundary = kInf;
+  double boundary2 = kInf;
   for (const auto& s : g.face_segments(face)) {
-    const double d = geometry::PointSegmentDistance2d(q, s.a, s.b);
-    if (s.convex && d <= tol) return false;
-    boundary = std::min(boundary, d);
+    const double d2 = PointSegmentSquaredDistance2d(q, s.a, s.b);
+    if (s.convex && d2 <= tol * tol) return false;
+    boundary2 = std::min(boundary2, d2);
   }
-  return boundary <= tol || InsideFace(g, face, q);
+  return boundary2 <= tol * tol || InsideFace(g, face, q);
 }
 
 // A point touches an edge: within tol of it, and farther than tol from both end vertices.
@@ -163,6 +172,12 @@ class ContactDetector {
   Vector3d OutwardB(ElementRef e) const;
 
   void TransformA();
+  void BoxesA();
+  // Calls visit(a', b') for the pair (a, b) of tree items and the pairs of the vertices that
+  // ride along with them.
+  template <typename Visit>
+  void ForEachPairNear(const std::array<int, 2>& no_vertices, ElementRef a, ElementRef b,
+                       Visit&& visit) const;
   // True when a face of one pair member has the other member wholly beyond the tolerance on
   // one side of its plane (a cheap reject before the exact tests).
   bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
@@ -206,6 +221,7 @@ void ContactDetector::Run(bool compute_distance) {
   r_.cf.pcs.clear();
   r_.ecs.clear();
   TransformA();
+  BoxesA();
   BroadPhase();
   Touching();
   Principal();
@@ -279,50 +295,69 @@ void ContactDetector::TransformA() {
   }
 }
 
-void ContactDetector::BroadPhase() {
-  ws_.candidates.clear();
+void ContactDetector::BoxesA() {
+  // A's element boxes in B's frame, grown by the tolerance (a face's outer loop bounds it),
+  // and A's tree refitted from them.
   const auto& poly = A_.poly();
   const Vector3d grow = Vector3d::Constant(tol_);
-  const auto& boxes_B = B_.element_boxes_P();
-  auto add = [&](ElementRef a, ElementRef b) {
-    if (!SeparatedByFacePlane(a, b)) ws_.candidates.emplace_back(a, b);
-  };
-  // Edges: a tree query each. A vertex's candidates are among those of any edge at it (its box
-  // lies in the edge's), so each vertex rides along with the first edge of its list instead of
-  // making three tree queries of its own.
-  for (size_t e = 0; e < poly.edges().size(); ++e) {
-    const auto& edge = poly.edges()[e];
-    const ElementRef a{ElementKind::kEdge, static_cast<int>(e)};
-    Eigen::AlignedBox3d box(pA(edge.v0), pA(edge.v0));
-    box.extend(pA(edge.v1));
+  auto& boxes = ws_.boxes_A_B;
+  boxes.resize(poly.vertices().size() + poly.edges().size() + poly.faces().size());
+  auto grown = [&](Eigen::AlignedBox3d box) {
     box.min() -= grow;
     box.max() += grow;
-    const bool carry0 = poly.vertices()[edge.v0].edges.front() == static_cast<int>(e);
-    const bool carry1 = poly.vertices()[edge.v1].edges.front() == static_cast<int>(e);
-    const Eigen::AlignedBox3d box0(pA(edge.v0) - grow, pA(edge.v0) + grow);
-    const Eigen::AlignedBox3d box1(pA(edge.v1) - grow, pA(edge.v1) + grow);
-    for (const ElementKind kind : {ElementKind::kVertex, ElementKind::kEdge, ElementKind::kFace}) {
-      B_.tree(kind).Query(box, [&](int index) {
-        const ElementRef b{kind, index};
-        add(a, b);
-        const auto& box_b = boxes_B[B_.ElementSlot(kind, index)];
-        if (carry0 && geometry::BoxesOverlap(box0, box_b)) add({ElementKind::kVertex, edge.v0}, b);
-        if (carry1 && geometry::BoxesOverlap(box1, box_b)) add({ElementKind::kVertex, edge.v1}, b);
-      });
-    }
+    return box;
+  };
+  for (size_t v = 0; v < poly.vertices().size(); ++v) {
+    boxes[A_.ElementSlot(ElementKind::kVertex, v)] = grown({pA(v), pA(v)});
+  }
+  for (size_t e = 0; e < poly.edges().size(); ++e) {
+    Eigen::AlignedBox3d box(pA_of_edge(e, 0), pA_of_edge(e, 0));
+    box.extend(pA_of_edge(e, 1));
+    boxes[A_.ElementSlot(ElementKind::kEdge, e)] = grown(box);
   }
   for (size_t f = 0; f < poly.faces().size(); ++f) {
-    const ElementRef a{ElementKind::kFace, static_cast<int>(f)};
     Eigen::AlignedBox3d box;
-    for (const auto& loop : poly.faces()[f].loops) {
-      for (int v : loop.vertices) box.extend(pA(v));
-    }
-    box.min() -= grow;
-    box.max() += grow;
-    for (const ElementKind kind : {ElementKind::kVertex, ElementKind::kEdge, ElementKind::kFace}) {
-      B_.tree(kind).Query(box, [&](int index) { add(a, {kind, index}); });
+    for (int v : poly.faces()[f].loops[0].vertices) box.extend(pA(v));
+    boxes[A_.ElementSlot(ElementKind::kFace, f)] = grown(box);
+  }
+  A_.element_tree().Refit([&](int item) { return boxes[A_.TreeItemSlot(item)]; }, ws_.tree_A_B);
+}
+
+template <typename Visit>
+void ContactDetector::ForEachPairNear(const std::array<int, 2>& no_vertices, ElementRef a,
+                                      ElementRef b, Visit&& visit) const {
+  // The pair itself, then the vertices that ride along with either edge: every pair of
+  // elements of A and B is reached exactly once this way.
+  const auto& carried_a = a.kind == ElementKind::kEdge ? A_.CarriedVertices(a.index) : no_vertices;
+  const auto& carried_b = b.kind == ElementKind::kEdge ? B_.CarriedVertices(b.index) : no_vertices;
+  visit(a, b);
+  for (int va : carried_a) {
+    if (va >= 0) visit(ElementRef{ElementKind::kVertex, va}, b);
+  }
+  for (int vb : carried_b) {
+    if (vb < 0) continue;
+    visit(a, ElementRef{ElementKind::kVertex, vb});
+    for (int va : carried_a) {
+      if (va >= 0)
+        visit(ElementRef{ElementKind::kVertex, va}, ElementRef{ElementKind::kVertex, vb});
     }
   }
+}
+
+void ContactDetector::BroadPhase() {
+  ws_.candidates.clear();
+  const auto& boxes_B = B_.element_boxes_P();
+  const std::array<int, 2> none{-1, -1};
+  A_.element_tree().QueryPairs(ws_.tree_A_B, B_.element_tree(), [&](int item_a, int item_b) {
+    ForEachPairNear(none, A_.SlotElement(A_.TreeItemSlot(item_a)),
+                    B_.SlotElement(B_.TreeItemSlot(item_b)), [&](ElementRef a, ElementRef b) {
+                      const auto& box_a = ws_.boxes_A_B[A_.ElementSlot(a.kind, a.index)];
+                      const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];
+                      if (geometry::BoxesOverlap(box_a, box_b) && !SeparatedByFacePlane(a, b)) {
+                        ws_.candidates.emplace_back(a, b);
+                      }
+                    });
+  });
 }
 
 bool ContactDetector::Touches(ElementRef a, ElementRef b, bool* parallel) {
@@ -365,8 +400,20 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
   // Quick rejects: both ends on one side beyond the tolerance, or a segment (nearly)
   // perpendicular to the face, whose contact is a point.
   if ((sd0 > tol_ && sd1 > tol_) || (sd0 < -tol_ && sd1 < -tol_)) return false;
+  // The stretch within the tolerance of the plane bounds the contact: a steep segment only
+  // crosses that slab.
+  const double length = (p1 - p0).norm();
+  if (sd1 != sd0) {
+    const double ta = (-tol_ - sd0) / (sd1 - sd0), tb = (tol_ - sd0) / (sd1 - sd0);
+    const double lo = std::max(0.0, std::min(ta, tb)), hi = std::min(1.0, std::max(ta, tb));
+    if ((hi - lo) * length <= tol_) return false;
+  }
   const Vector2d q0 = FaceUv(f, p0), q1 = FaceUv(f, p1);
   if ((q1 - q0).norm() <= tol_) return false;
+  // A segment whose (u, v) box misses the face's cannot lie over it.
+  Eigen::AlignedBox2d box(q0, q0);
+  box.extend(q1);
+  if (!box.intersects(g.face_box_uv(face))) return false;
   const auto& segs = g.face_segments(face);
 
   // Cut the segment where it crosses the face boundary; keep the pieces over the face.
@@ -418,7 +465,6 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
       ws_.removed.emplace_back(t0, t1);
     }
   }
-  const double length = (p1 - p0).norm();
   return geometry::MeasureMinus(ws_.intervals, ws_.removed) * length > tol_;
 }
 
@@ -447,36 +493,44 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
   // Every vertex of A's face must be within the tolerance of B's plane where it is over B's
   // face; we check the overlap polygons' corners, which is exact for the planar pieces.
   const auto& meshA = A_.poly().mesh();
-  const auto& meshB = B_.poly().mesh();
   double area = 0.0;
   Eigen::AlignedBox2d extent;
   auto& tri_a = ws_.clip_a;
   auto& tri_b = ws_.clip_b;
-  for (int ta : FA.triangles) {
-    tri_a.resize(3);
-    Eigen::AlignedBox2d box_a;
-    for (int k = 0; k < 3; ++k) {
-      tri_a[k] = FaceUv(FB, X_BA_ * meshA.vertices_P[meshA.triangles[ta][k]]);
-      box_a.extend(tri_a[k]);
+  // Add the overlap of convex pieces tri_a and tri_b (B's counter-clockwise); false when a
+  // corner of it lies off B's plane by more than the tolerance.
+  auto add_overlap = [&]() {
+    geometry::ClipConvexPolygon2d(tri_a, tri_b, ws_.poly2d, ws_.scratch2d);
+    if (ws_.poly2d.size() < 3) return true;
+    const double piece = std::abs(geometry::PolygonArea2d(ws_.poly2d));
+    if (piece <= 0.0) return true;
+    for (const Vector2d& q : ws_.poly2d) {
+      if (std::abs(height(q)) > tol_) return false;
+      extent.extend(q);
     }
-    for (int tb : FB.triangles) {
-      tri_b.resize(3);
-      Eigen::AlignedBox2d box_b;
+    area += piece;
+    return true;
+  };
+  if (A_.FaceConvex(fa) && B_.FaceConvex(fb)) {
+    // Two convex faces: one clip of the loops.
+    tri_a.clear();
+    for (int v : FA.loops[0].vertices) tri_a.push_back(FaceUv(FB, pA(v)));
+    tri_b.assign(FB.loops_uv[0].begin(), FB.loops_uv[0].end());
+    if (!add_overlap()) return false;
+  } else {
+    // Otherwise triangle by triangle.
+    for (int ta : FA.triangles) {
+      tri_a.resize(3);
+      Eigen::AlignedBox2d box_a;
       for (int k = 0; k < 3; ++k) {
-        tri_b[k] = FaceUv(FB, meshB.vertices_P[meshB.triangles[tb][k]]);
-        box_b.extend(tri_b[k]);
+        tri_a[k] = FaceUv(FB, X_BA_ * meshA.vertices_P[meshA.triangles[ta][k]]);
+        box_a.extend(tri_a[k]);
       }
-      if (!box_a.intersects(box_b)) continue;  // cheap reject before clipping
-      if (geometry::PolygonArea2d(tri_b) < 0.0) std::swap(tri_b[1], tri_b[2]);
-      geometry::ClipConvexPolygon2d(tri_a, tri_b, ws_.poly2d, ws_.scratch2d);
-      if (ws_.poly2d.size() < 3) continue;
-      const double piece = std::abs(geometry::PolygonArea2d(ws_.poly2d));
-      if (piece <= 0.0) continue;
-      for (const Vector2d& q : ws_.poly2d) {
-        if (std::abs(height(q)) > tol_) return false;
-        extent.extend(q);
+      for (const auto& tb : B_.face_triangles_uv(fb)) {
+        if (!box_a.intersects(tb.box)) continue;  // cheap reject before clipping
+        tri_b.assign(tb.q.begin(), tb.q.end());
+        if (!add_overlap()) return false;
       }
-      area += piece;
     }
   }
   if (area <= 0.0) return false;
@@ -488,38 +542,45 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
 }
 
 void ContactDetector::Touching() {
-  ws_.touching.clear();
-  for (const auto& [a, b] : ws_.candidates) {
-    bool parallel = false;
-    if (Touches(a, b, &parallel)) {
-      const PrincipalContact pc{PcTypeOf(a.kind, b.kind, parallel), a, b};
-      ws_.touching.push_back({pc.type, a, b, pc.Key()});
-    }
-  }
-  ws_.touching_keys.clear();
-  for (const auto& t : ws_.touching) ws_.touching_keys.push_back(t.key);
-  std::sort(ws_.touching_keys.begin(), ws_.touching_keys.end());
-}
-
-void ContactDetector::Principal() {
   // A touching pair is principal unless another touching pair's elements hold both of its
   // elements in their closures (the paper's "not boundary elements of other contacting
-  // elements").
-  auto touching = [&](ElementRef a, ElementRef b) {
-    const std::uint64_t key = PrincipalContact{PcType::kFaceFace, a, b}.Key();
-    return std::binary_search(ws_.touching_keys.begin(), ws_.touching_keys.end(), key);
+  // elements"). Such a dominating pair has a larger sum of element dimensions, so the
+  // candidates are decided largest first, and a pair dominated by one already found needs no
+  // test: a face-face contact settles its edges and vertices at once. Pairs with a vertex are
+  // still tested, since Penetration() skips touching vertices.
+  auto dims = [](const std::pair<ElementRef, ElementRef>& c) {
+    return static_cast<int>(c.first.kind) + static_cast<int>(c.second.kind);
   };
-  for (const auto& t : ws_.touching) {
+  // A counting sort, stable: by decreasing sum, then in broad-phase order.
+  std::array<int, 6> start{};
+  for (const auto& c : ws_.candidates) ++start[5 - dims(c)];
+  for (int k = 1; k < 6; ++k) start[k] += start[k - 1];
+  ws_.ordered.resize(ws_.candidates.size());
+  for (auto it = ws_.candidates.rbegin(); it != ws_.candidates.rend(); ++it) {
+    ws_.ordered[--start[5 - dims(*it)]] = *it;
+  }
+  ws_.touching.clear();
+  for (const auto& [a, b] : ws_.ordered) {
     bool dominated = false;
-    for (const ElementRef& pa : A_.Parents(t.a)) {
-      for (const ElementRef& pb : B_.Parents(t.b)) {
-        if ((pa == t.a && pb == t.b) || !touching(pa, pb)) continue;
+    for (const auto& t : ws_.touching) {
+      // Only a pair of elements at least as large on both sides can hold this one.
+      if (!t.dominated && t.a.kind >= a.kind && t.b.kind >= b.kind && A_.InClosure(a, t.a) &&
+          B_.InClosure(b, t.b)) {
         dominated = true;
         break;
       }
-      if (dominated) break;
     }
-    if (!dominated) r_.cf.pcs.push_back({t.type, t.a, t.b});
+    if (dominated && a.kind != ElementKind::kVertex && b.kind != ElementKind::kVertex) continue;
+    bool parallel = false;
+    if (Touches(a, b, &parallel)) {
+      ws_.touching.push_back({PcTypeOf(a.kind, b.kind, parallel), a, b, dominated});
+    }
+  }
+}
+
+void ContactDetector::Principal() {
+  for (const auto& t : ws_.touching) {
+    if (!t.dominated) r_.cf.pcs.push_back({t.type, t.a, t.b});
   }
   r_.cf.Canonicalize();
 }
@@ -620,8 +681,7 @@ void ContactDetector::ElementaryContacts() {
         for (const auto& loop : FA.loops) {
           for (int v : loop.vertices) {
             const Vector3d& p = pA(v);
-            const FacePointInfo info = QueryFacePoint(B_, pc.b.index, FaceUv(FB, p));
-            if (!info.inside && info.boundary > tol_) continue;
+            if (!OverOrNearFace(B_, pc.b.index, FaceUv(FB, p), tol_)) continue;
             AddEc(EcType::kVertexFace, {K::kVertex, v}, pc.b, ipc, p,
                   p - (n.dot(p) - FB.offset) * n, n, false);
           }
@@ -631,8 +691,7 @@ void ContactDetector::ElementaryContacts() {
           for (int w : loop.vertices) {
             const Vector3d& p = pB(w);
             const Vector3d p_A = X_AB_ * p;
-            const FacePointInfo info = QueryFacePoint(A_, pc.a.index, FaceUv(FA, p_A));
-            if (!info.inside && info.boundary > tol_) continue;
+            if (!OverOrNearFace(A_, pc.a.index, FaceUv(FA, p_A), tol_)) continue;
             bool duplicate = false;
             for (size_t k = first; k < r_.ecs.size(); ++k) {
               duplicate = duplicate || (r_.ecs[k].p_A_W - p).norm() <= tol_;
@@ -870,7 +929,7 @@ void ContactDetector::Penetration() {
     const Vector3d c = p0 + (sd0 / (sd0 - sd1)) * (p1 - p0);
     const Vector2d q = FaceUv(f, c);
     if (!InsideFace(g, face, q)) return -1.0;
-    return std::min(-std::min(sd0, sd1), QueryFacePoint(g, face, q).boundary);
+    return std::min(-std::min(sd0, sd1), FaceBoundaryDistance(g, face, q));
   };
   auto& pierced = ws_.pierced;  // (edge slot in a combined A-then-B numbering, depth, face)
   pierced.clear();
@@ -911,8 +970,8 @@ void ContactDetector::Penetration() {
 
 void ContactDetector::Distance() {
   using K = ElementKind;
-  // The minimum over vertex-element pairs both ways and edge-edge pairs, each a
-  // nearest-element search in the other part's element tree, pruned by the best so far.
+  // The minimum over vertex-element pairs both ways and edge-edge pairs, pruned by the best
+  // so far.
   double best = kInf;
   ElementRef best_a, best_b;
   Vector3d best_pa = Vector3d::Zero(), best_pb = Vector3d::Zero();  // in B's frame
@@ -947,50 +1006,59 @@ void ContactDetector::Distance() {
     }
     return (*closest - p).norm();
   };
+  // One nearest-pair search over both element trees; the pair's kinds pick the test.
+  // Nearest-element searches in the other part's tree (edges and faces, each edge with the
+  // vertices that ride along): from each vertex of A, from each vertex of B (in A's frame,
+  // against A's own tree), and from each edge of A for edge-edge pairs.
   for (size_t v = 0; v < A_.poly().vertices().size(); ++v) {
+    const ElementRef a{K::kVertex, static_cast<int>(v)};
     const Vector3d& p = pA(v);
-    for (const K kind : {K::kVertex, K::kEdge, K::kFace}) {
-      B_.tree(kind).QueryNear(
-          p, [&] { return best; },
-          [&](int index) {
-            Vector3d c = Vector3d::Zero();
-            const ElementRef b{kind, index};
-            offer(point_element(B_, b, p, &c, best), {K::kVertex, static_cast<int>(v)}, b, p, c);
-          });
-    }
+    B_.element_tree().QueryNear(
+        p, [&] { return best; },
+        [&](int item) {
+          const ElementRef b = B_.SlotElement(B_.TreeItemSlot(item));
+          Vector3d c = Vector3d::Zero();
+          offer(point_element(B_, b, p, &c, best), a, b, p, c);
+          if (b.kind != K::kEdge) return;
+          for (int w : B_.CarriedVertices(b.index)) {
+            if (w < 0) continue;
+            const ElementRef bw{K::kVertex, w};
+            offer(point_element(B_, bw, p, &c, best), a, bw, p, c);
+          }
+        });
   }
-  for (size_t v = 0; v < B_.poly().vertices().size(); ++v) {
-    const Vector3d& p = pB(v);
+  for (size_t w = 0; w < B_.poly().vertices().size(); ++w) {
+    const ElementRef b{K::kVertex, static_cast<int>(w)};
+    const Vector3d& p = pB(w);
     const Vector3d p_A = X_AB_ * p;
-    for (const K kind : {K::kVertex, K::kEdge, K::kFace}) {
-      A_.tree(kind).QueryNear(
-          p_A, [&] { return best; },
-          [&](int index) {
-            Vector3d c = Vector3d::Zero();
-            const ElementRef a{kind, index};
-            const double d = point_element(A_, a, p_A, &c, best);
-            offer(d, a, {K::kVertex, static_cast<int>(v)}, X_BA_ * c, p);
-          });
-    }
+    A_.element_tree().QueryNear(
+        p_A, [&] { return best; },
+        [&](int item) {
+          // A's vertices were paired with B's vertices above.
+          const ElementRef a = A_.SlotElement(A_.TreeItemSlot(item));
+          Vector3d c = Vector3d::Zero();
+          const double d = point_element(A_, a, p_A, &c, best);
+          if (d < best) offer(d, a, b, X_BA_ * c, p);
+        });
   }
   for (size_t e = 0; e < A_.poly().edges().size(); ++e) {
+    const ElementRef a{K::kEdge, static_cast<int>(e)};
     const Vector3d a0 = pA_of_edge(e, 0), a1 = pA_of_edge(e, 1);
     Eigen::AlignedBox3d box(a0, a0);
     box.extend(a1);
-    auto box_distance = [&box](const Eigen::AlignedBox3d& other) {
-      return std::sqrt(box.squaredExteriorDistance(other));
-    };
-    B_.tree(K::kEdge).QueryNearBy(
-        box_distance, [&] { return best; },
-        [&](int index) {
-          const ElementRef b{K::kEdge, index};
+    B_.element_tree().QueryNearBy(
+        [&box](const Eigen::AlignedBox3d& other) {
+          return std::sqrt(geometry::BoxesSquaredDistance(box, other));
+        },
+        [&] { return best; },
+        [&](int item) {
+          const ElementRef b = B_.SlotElement(B_.TreeItemSlot(item));
+          if (b.kind != K::kEdge) return;
           double s, t;
           Vector3d ca, cb;
           const double d = geometry::SegmentSegmentClosest(
               a0, a1, pB_of_edge(b.index, 0), pB_of_edge(b.index, 1), &s, &t, &ca, &cb);
-          if (s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0) {
-            offer(d, {K::kEdge, static_cast<int>(e)}, b, ca, cb);
-          }
+          if (s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0) offer(d, a, b, ca, cb);
         });
   }
   r_.distance = best;

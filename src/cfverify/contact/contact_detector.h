@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -29,6 +30,18 @@ class ContactGeometry {
     bool convex = true;  // the B-rep edge it lies on is convex
   };
   const std::vector<FaceSegment>& face_segments(int face) const { return face_segments_[face]; }
+  // The box of a face in its (u, v) coordinates.
+  const Eigen::AlignedBox2d& face_box_uv(int face) const { return face_boxes_uv_[face]; }
+  // A face's triangles in its (u, v) coordinates, counter-clockwise, with their boxes.
+  struct FaceTriangle {
+    std::array<Eigen::Vector2d, 3> q;
+    Eigen::AlignedBox2d box;
+  };
+  const std::vector<FaceTriangle>& face_triangles_uv(int face) const {
+    return face_triangles_uv_[face];
+  }
+  // True when a face is one convex loop: its overlap with another face is one clip.
+  bool FaceConvex(int face) const { return face_convex_[face]; }
 
   // Element e of kind k has index ElementSlot(k, e) in element_boxes_P().
   int ElementSlot(ElementKind kind, int index) const {
@@ -42,11 +55,14 @@ class ContactGeometry {
     return {ElementKind::kFace, slot - num_vertices_ - num_edges_};
   }
   const std::vector<Eigen::AlignedBox3d>& element_boxes_P() const { return element_boxes_P_; }
-  // One tree per element kind over the boxes of that kind's elements (items are indices of
-  // that kind): small vertex and edge boxes are not drowned in large face boxes.
-  const geometry::AabbTree& tree(ElementKind kind) const {
-    return kind_trees_[static_cast<int>(kind)];
-  }
+  // One tree over the boxes of the edges and faces (item i is slot num_vertices + i). A
+  // vertex is not an item: its box lies in its edges' boxes, so it rides along with one of
+  // them, CarriedVertices(edge). Queries traverse A's tree, refitted in B's frame, against
+  // B's: one dual traversal instead of one query per element.
+  const geometry::AabbTree& element_tree() const { return element_tree_; }
+  int TreeItemSlot(int item) const { return num_vertices_ + item; }
+  // The end vertices (-1: none) that ride along with an edge: each vertex with its first edge.
+  const std::array<int, 2>& CarriedVertices(int edge) const { return carried_[edge]; }
   const geometry::AabbTree& triangle_tree() const { return triangle_tree_; }
   // The face a triangle of poly().mesh() was merged into.
   int TriangleFace(int triangle) const { return triangle_face_[triangle]; }
@@ -62,14 +78,32 @@ class ContactGeometry {
   int num_vertices_ = 0;
   int num_edges_ = 0;
   std::vector<std::vector<FaceSegment>> face_segments_;
+  std::vector<Eigen::AlignedBox2d> face_boxes_uv_;
+  std::vector<std::vector<FaceTriangle>> face_triangles_uv_;
+  std::vector<bool> face_convex_;
   std::vector<Eigen::AlignedBox3d> element_boxes_P_;
-  std::array<geometry::AabbTree, 3> kind_trees_;
+  geometry::AabbTree element_tree_;
+  std::vector<std::array<int, 2>> carried_;  // by edge
   geometry::AabbTree triangle_tree_;
   std::vector<int> triangle_face_;
   std::vector<std::vector<int>> face_vertices_;   // sorted, for InClosure
   std::vector<std::vector<int>> face_edges_;      // sorted
   std::vector<std::vector<ElementRef>> parents_;  // by slot
 };
+
+inline bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const {
+  if (inner == outer) return true;
+  if (outer.kind == ElementKind::kEdge) {
+    const auto& e = poly_.edges()[outer.index];
+    return inner.kind == ElementKind::kVertex && (inner.index == e.v0 || inner.index == e.v1);
+  }
+  if (outer.kind == ElementKind::kFace && inner.kind != ElementKind::kFace) {
+    const auto& list =
+        inner.kind == ElementKind::kVertex ? face_vertices_[outer.index] : face_edges_[outer.index];
+    return std::binary_search(list.begin(), list.end(), inner.index);
+  }
+  return false;
+}
 
 struct ContactOptions {
   // Two elements closer than this are in contact (metres). A value <= 0 selects
@@ -105,17 +139,23 @@ struct ContactResult {
 // Scratch space for DetectContacts; one per thread. Its buffers are reused: after a warm-up
 // query of similar size, queries do not allocate. The members are internal working storage.
 struct ContactWorkspace {
+  // Sizes every buffer for queries between a and b, so that even the first query does not
+  // allocate (for loops that must not allocate at all).
+  void Reserve(const ContactGeometry& a, const ContactGeometry& b);
+
   struct Touch {
     PcType type;
     ElementRef a, b;
-    std::uint64_t key;
+    bool dominated;  // another touching pair's elements hold both of these in their closures
   };
-  std::vector<Eigen::Vector3d> p_A_B;                         // A's vertices in B's frame
-  std::vector<Eigen::Vector3d> nhat_A_B;                      // A's face normals in B's frame
-  std::vector<double> offset_A_B;                             // A's face plane offsets in B's frame
+  std::vector<Eigen::Vector3d> p_A_B;          // A's vertices in B's frame
+  std::vector<Eigen::Vector3d> nhat_A_B;       // A's face normals in B's frame
+  std::vector<double> offset_A_B;              // A's face plane offsets in B's frame
+  std::vector<Eigen::AlignedBox3d> boxes_A_B;  // A's element boxes by slot, in B's frame, grown
+  geometry::AabbTreeBoxes tree_A_B;            // A's element tree refitted from them
   std::vector<std::pair<ElementRef, ElementRef>> candidates;  // from the broad phase
+  std::vector<std::pair<ElementRef, ElementRef>> ordered;     // candidates, largest first
   std::vector<Touch> touching;
-  std::vector<std::uint64_t> touching_keys;  // sorted
   std::vector<Eigen::Vector2d> poly2d, scratch2d, clip_a, clip_b;
   std::vector<double> cuts;
   std::vector<std::pair<double, double>> intervals, removed;

@@ -34,6 +34,37 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
     std::sort(face_edges_[f].begin(), face_edges_[f].end());
   }
 
+  // Each face's box and triangles in its (u, v) coordinates, for face-face overlap.
+  const auto& mesh = poly_.mesh();
+  face_boxes_uv_.resize(F.size());
+  face_triangles_uv_.resize(F.size());
+  for (size_t f = 0; f < F.size(); ++f) {
+    for (const auto& s : face_segments_[f]) face_boxes_uv_[f].extend(s.a);
+    for (int t : F[f].triangles) {
+      FaceTriangle tri;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d& p = mesh.vertices_P[mesh.triangles[t][k]];
+        tri.q[k] = {F[f].u_P.dot(p), F[f].v_P.dot(p)};
+        tri.box.extend(tri.q[k]);
+      }
+      const Eigen::Vector2d e1 = tri.q[1] - tri.q[0], e2 = tri.q[2] - tri.q[0];
+      if (e1.x() * e2.y() - e1.y() * e2.x() < 0.0) std::swap(tri.q[1], tri.q[2]);
+      face_triangles_uv_[f].push_back(tri);
+    }
+  }
+  face_convex_.assign(F.size(), false);
+  for (size_t f = 0; f < F.size(); ++f) {
+    if (F[f].loops.size() != 1) continue;
+    const auto& uv = F[f].loops_uv[0];
+    bool convex = true;
+    for (size_t i = 0; i < uv.size(); ++i) {
+      const Eigen::Vector2d e0 = uv[(i + 1) % uv.size()] - uv[i];
+      const Eigen::Vector2d e1 = uv[(i + 2) % uv.size()] - uv[(i + 1) % uv.size()];
+      convex = convex && e0.x() * e1.y() - e0.y() * e1.x() > 0.0;
+    }
+    face_convex_[f] = convex;
+  }
+
   // Boxes of every element, in slot order: vertices, edges, faces.
   element_boxes_P_.reserve(V.size() + E.size() + F.size());
   for (const auto& v : V) element_boxes_P_.emplace_back(v.p_P, v.p_P);
@@ -49,12 +80,15 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
     }
     element_boxes_P_.push_back(box);
   }
-  const auto begin = element_boxes_P_.begin();
-  kind_trees_[0] = geometry::AabbTree({begin, begin + num_vertices_});
-  kind_trees_[1] = geometry::AabbTree({begin + num_vertices_, begin + num_vertices_ + num_edges_});
-  kind_trees_[2] = geometry::AabbTree({begin + num_vertices_ + num_edges_, element_boxes_P_.end()});
+  element_tree_ =
+      geometry::AabbTree({element_boxes_P_.begin() + num_vertices_, element_boxes_P_.end()},
+                         geometry::AabbTree::Split::kSurfaceArea);
+  carried_.assign(E.size(), {-1, -1});
+  for (size_t v = 0; v < V.size(); ++v) {
+    const int e = V[v].edges.front();
+    carried_[e][E[e].v0 == static_cast<int>(v) ? 0 : 1] = static_cast<int>(v);
+  }
 
-  const auto& mesh = poly_.mesh();
   std::vector<Eigen::AlignedBox3d> triangle_boxes;
   triangle_boxes.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
@@ -89,22 +123,30 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
   }
 }
 
-bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const {
-  if (inner == outer) return true;
-  if (outer.kind == ElementKind::kEdge) {
-    const auto& e = poly_.edges()[outer.index];
-    return inner.kind == ElementKind::kVertex && (inner.index == e.v0 || inner.index == e.v1);
-  }
-  if (outer.kind == ElementKind::kFace && inner.kind != ElementKind::kFace) {
-    const auto& list =
-        inner.kind == ElementKind::kVertex ? face_vertices_[outer.index] : face_edges_[outer.index];
-    return std::binary_search(list.begin(), list.end(), inner.index);
-  }
-  return false;
-}
-
 const std::vector<ElementRef>& ContactGeometry::Parents(ElementRef e) const {
   return parents_[ElementSlot(e.kind, e.index)];
+}
+
+void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& b) {
+  auto elements = [](const ContactGeometry& g) {
+    return g.poly().vertices().size() + g.poly().edges().size() + g.poly().faces().size();
+  };
+  const size_t n = elements(a) + elements(b);
+  p_A_B.reserve(a.poly().vertices().size());
+  nhat_A_B.reserve(a.poly().faces().size());
+  offset_A_B.reserve(a.poly().faces().size());
+  boxes_A_B.reserve(elements(a));
+  tree_A_B.nodes.reserve(2 * elements(a));
+  tree_A_B.items.reserve(elements(a));
+  candidates.reserve(4 * n);
+  ordered.reserve(4 * n);
+  touching.reserve(2 * n);
+  for (auto* v : {&poly2d, &scratch2d, &clip_a, &clip_b}) v->reserve(64 + n);
+  cuts.reserve(64 + 2 * n);
+  intervals.reserve(64 + 2 * n);
+  removed.reserve(64 + 2 * n);
+  pieces.reserve(64 + 2 * n);
+  pierced.reserve(64 + 2 * n);
 }
 
 double DefaultTolerance(const ContactGeometry& a, const ContactGeometry& b) {

@@ -183,22 +183,13 @@ void TrackedEc::Evaluate(const Pose& X_WA, const Pose& X_WB, Vector3d* p_A_W, Ve
 // Workspace
 
 ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
-  // The contact workspace grows its buffers on demand; sized here from the parts' element
-  // counts (n), the queries of a motion stay within them (cfverify_control_noalloc_test).
+  // Sized from the parts' element counts (n), the queries of a motion stay within these
+  // buffers (cfverify_control_noalloc_test).
   auto elements = [](const contact::ContactGeometry& g) {
     return g.poly().vertices().size() + g.poly().edges().size() + g.poly().faces().size();
   };
   const size_t n = elements(m.a()) + elements(m.b());
-  contact::ContactWorkspace& c = contact_ws;
-  c.candidates.reserve(4 * n);
-  c.touching.reserve(2 * n);
-  c.touching_keys.reserve(2 * n);
-  for (auto* v : {&c.poly2d, &c.scratch2d, &c.clip_a, &c.clip_b}) v->reserve(64 + n);
-  c.cuts.reserve(64 + 2 * n);
-  c.intervals.reserve(64 + 2 * n);
-  c.removed.reserve(64 + 2 * n);
-  c.pieces.reserve(64 + 2 * n);
-  c.pierced.reserve(64 + 2 * n);
+  contact_ws.Reserve(m.a(), m.b());
   springs.reserve(256 + 2 * n);
   unintended.reserve(256 + 2 * n);
   contacts.ecs.reserve(64 + 2 * n);

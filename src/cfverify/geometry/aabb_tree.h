@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -21,13 +22,33 @@ inline bool BoxesOverlap(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d
   return overlap != 0;
 }
 
-// A static bounding-volume hierarchy of axis-aligned boxes (median split on the longest axis).
+// Squared distance between two boxes (0 when they overlap), without branches.
+inline double BoxesSquaredDistance(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  const Eigen::Array3d gap = (a.min() - b.max()).array().max((b.min() - a.max()).array()).max(0.0);
+  return gap.matrix().squaredNorm();
+}
+
+// A tree's boxes after its items have moved (a refit): the structure stays, the boxes change.
+// Kept in a per-thread workspace, so that the tree itself stays immutable.
+struct AabbTreeBoxes {
+  std::vector<Eigen::AlignedBox3d> nodes;  // by node
+  std::vector<Eigen::AlignedBox3d> items;  // in the tree's leaf order
+};
+
+// A static bounding-volume hierarchy of axis-aligned boxes.
 // Built once; queries do not allocate and are safe from many threads at once.
 // Cost: building O(n log n); a box query O(log n + k) for k hits.
 class AabbTree {
  public:
+  // How a node's items are split in two.
+  enum class Split {
+    kMedian,       // at the median centre along the longest axis: O(n log n) to build
+    kSurfaceArea,  // where the children's surface areas, weighted by their item counts, are
+                   // least (SAH): large boxes are kept apart from clusters of small ones, so
+                   // traversals prune early; O(n log^2 n) to build, for small sets
+  };
   AabbTree() = default;
-  explicit AabbTree(const std::vector<Eigen::AlignedBox3d>& boxes);
+  explicit AabbTree(const std::vector<Eigen::AlignedBox3d>& boxes, Split split = Split::kMedian);
 
   int size() const { return static_cast<int>(items_.size()); }
 
@@ -50,32 +71,54 @@ class AabbTree {
   template <typename Distance, typename Bound, typename Visit>
   void QueryNearBy(Distance&& distance, Bound&& bound, Visit&& visit) const;
 
+  // Recomputes every box of the tree from box_of(item), the items' boxes wherever they are now
+  // (a moving part's elements in a fixed part's frame, say). Cost O(n).
+  template <typename BoxOf>
+  void Refit(BoxOf&& box_of, AabbTreeBoxes& boxes) const;
+
+  // Dual traversal: calls visit(item, other_item) for every pair of an item of this tree, with
+  // the refitted boxes `mine`, and an item of `other` whose boxes overlap. Cost about
+  // O(log n + log m + k) per overlapping pair region instead of one query per item.
+  template <typename Visit>
+  void QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visit&& visit) const;
+
  private:
   struct Node {
     Eigen::AlignedBox3d box;
     int left = -1, right = -1;  // children of an inner node
     int first = 0, count = 0;   // items_[first, first + count) of a leaf
   };
-  int Build(const std::vector<Eigen::AlignedBox3d>& boxes, int begin, int end);
+  int Build(const std::vector<Eigen::AlignedBox3d>& boxes, Split split, int begin, int end);
+  // The SAH cut of items_[begin, end): reorders them and returns the cut.
+  int SurfaceAreaSplit(const std::vector<Eigen::AlignedBox3d>& boxes, int begin, int end);
+  // Which node of a pair to split: this one unless it is a leaf or the other is larger.
+  static bool SplitFirst(const Node& a, const Eigen::AlignedBox3d& box_a, const Node& b,
+                         const Eigen::AlignedBox3d& box_b);
 
-  static constexpr int kLeafSize = 4;
+  // Leaves of 8: for parts of tens of elements a leaf's brute force beats deeper traversals.
+  static constexpr int kLeafSize = 8;
+  // SAH above this many items would cost too much to build; the median split takes over.
+  // Its cuts stay within the middle half, so depth <= log_{4/3}(n) below and log2(n) above:
+  // under 64 even at 1e9 items, and a dual traversal's stack holds both depths.
+  static constexpr int kMaxSurfaceAreaItems = 1024;
   static constexpr int kMaxStack = 128;
   std::vector<Node> nodes_;
   std::vector<int> items_;
   std::vector<Eigen::AlignedBox3d> item_boxes_;  // item_boxes_[i] is the box of items_[i]
 };
 
-inline AabbTree::AabbTree(const std::vector<Eigen::AlignedBox3d>& boxes) {
+inline AabbTree::AabbTree(const std::vector<Eigen::AlignedBox3d>& boxes, Split split) {
   items_.resize(boxes.size());
   std::iota(items_.begin(), items_.end(), 0);
   if (boxes.empty()) return;
   nodes_.reserve(2 * boxes.size() / kLeafSize + 2);
-  Build(boxes, 0, static_cast<int>(boxes.size()));
+  Build(boxes, split, 0, static_cast<int>(boxes.size()));
   item_boxes_.reserve(items_.size());
   for (int item : items_) item_boxes_.push_back(boxes[item]);
 }
 
-inline int AabbTree::Build(const std::vector<Eigen::AlignedBox3d>& boxes, int begin, int end) {
+inline int AabbTree::Build(const std::vector<Eigen::AlignedBox3d>& boxes, Split split, int begin,
+                           int end) {
   const int index = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
   Eigen::AlignedBox3d box;  // starts empty
@@ -86,21 +129,59 @@ inline int AabbTree::Build(const std::vector<Eigen::AlignedBox3d>& boxes, int be
     nodes_[index].count = end - begin;
     return index;
   }
-  // Median of the box centres along the longest axis; ties broken by item index so that the
-  // tree, and so every traversal order, is deterministic.
-  int axis = 0;
-  box.sizes().maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
-                   [&](int a, int b) {
-                     const double ca = boxes[a].center()[axis], cb = boxes[b].center()[axis];
-                     return ca < cb || (ca == cb && a < b);
-                   });
-  const int left = Build(boxes, begin, mid);
-  const int right = Build(boxes, mid, end);
+  int mid;
+  if (split == Split::kSurfaceArea && end - begin <= kMaxSurfaceAreaItems) {
+    mid = SurfaceAreaSplit(boxes, begin, end);
+  } else {
+    // Median of the box centres along the longest axis; ties broken by item index so that
+    // the tree, and so every traversal order, is deterministic.
+    int axis = 0;
+    box.sizes().maxCoeff(&axis);
+    mid = (begin + end) / 2;
+    std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
+                     [&](int a, int b) {
+                       const double ca = boxes[a].center()[axis], cb = boxes[b].center()[axis];
+                       return ca < cb || (ca == cb && a < b);
+                     });
+  }
+  const int left = Build(boxes, split, begin, mid);
+  const int right = Build(boxes, split, mid, end);
   nodes_[index].left = left;
   nodes_[index].right = right;
   return index;
+}
+
+inline int AabbTree::SurfaceAreaSplit(const std::vector<Eigen::AlignedBox3d>& boxes, int begin,
+                                      int end) {
+  auto area = [](const Eigen::AlignedBox3d& b) {
+    if (b.isEmpty()) return 0.0;
+    const Eigen::Vector3d d = b.sizes();
+    return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
+  };
+  const int n = end - begin;
+  std::vector<int> order(items_.begin() + begin, items_.begin() + end), best_order;
+  std::vector<double> suffix(n + 1, 0.0);
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_cut = -1;
+  for (int axis = 0; axis < 3; ++axis) {
+    // Items by centre along the axis (ties by index: deterministic), then every cut.
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double ca = boxes[a].center()[axis], cb = boxes[b].center()[axis];
+      return ca < cb || (ca == cb && a < b);
+    });
+    Eigen::AlignedBox3d acc;
+    for (int k = n - 1; k >= 0; --k) suffix[k] = area(acc.extend(boxes[order[k]]));
+    acc.setEmpty();
+    for (int k = 1; k < n; ++k) {
+      acc.extend(boxes[order[k - 1]]);
+      // Cuts near the middle only: the tree stays within its traversal stack.
+      if (4 * k < n || 4 * k > 3 * n) continue;
+      const double cost = area(acc) * k + suffix[k] * (n - k);
+      if (cost < best_cost) best_cost = cost, best_cut = k, best_order = order;
+    }
+  }
+  std::copy(best_order.begin(), best_order.end(), items_.begin() + begin);
+  return begin + best_cut;
 }
 
 template <typename Visit>
@@ -168,6 +249,61 @@ void AabbTree::QueryNearBy(Distance&& distance, Bound&& bound, Visit&& visit) co
       const double dr = distance(nodes_[node.right].box);
       stack[top++] = dl <= dr ? node.right : node.left;
       stack[top++] = dl <= dr ? node.left : node.right;
+    }
+  }
+}
+
+template <typename BoxOf>
+void AabbTree::Refit(BoxOf&& box_of, AabbTreeBoxes& boxes) const {
+  boxes.items.resize(items_.size());
+  boxes.nodes.resize(nodes_.size());
+  for (size_t i = 0; i < items_.size(); ++i) boxes.items[i] = box_of(items_[i]);
+  // Build() numbers children after their parent, so a backward sweep sees children first.
+  for (int n = static_cast<int>(nodes_.size()) - 1; n >= 0; --n) {
+    const Node& node = nodes_[n];
+    Eigen::AlignedBox3d& box = boxes.nodes[n];
+    if (node.count > 0) {
+      box = boxes.items[node.first];
+      for (int i = node.first + 1; i < node.first + node.count; ++i) box.extend(boxes.items[i]);
+    } else {
+      box = boxes.nodes[node.left];
+      box.extend(boxes.nodes[node.right]);
+    }
+  }
+}
+
+inline bool AabbTree::SplitFirst(const Node& a, const Eigen::AlignedBox3d& box_a, const Node& b,
+                                 const Eigen::AlignedBox3d& box_b) {
+  if (a.count > 0) return false;
+  if (b.count > 0) return true;
+  return box_a.sizes().sum() >= box_b.sizes().sum();
+}
+
+template <typename Visit>
+void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visit&& visit) const {
+  if (nodes_.empty() || other.nodes_.empty()) return;
+  std::array<std::array<int, 2>, kMaxStack> stack;
+  int top = 0;
+  stack[top++] = {0, 0};
+  while (top > 0) {
+    const auto [ia, ib] = stack[--top];
+    const Node& a = nodes_[ia];
+    const Node& b = other.nodes_[ib];
+    if (!BoxesOverlap(mine.nodes[ia], b.box)) continue;
+    if (a.count > 0 && b.count > 0) {
+      for (int i = a.first; i < a.first + a.count; ++i) {
+        const Eigen::AlignedBox3d& box = mine.items[i];
+        if (!BoxesOverlap(box, b.box)) continue;
+        for (int j = b.first; j < b.first + b.count; ++j) {
+          if (BoxesOverlap(box, other.item_boxes_[j])) visit(items_[i], other.items_[j]);
+        }
+      }
+    } else if (SplitFirst(a, mine.nodes[ia], b, b.box)) {
+      stack[top++] = {a.right, ib};
+      stack[top++] = {a.left, ib};
+    } else {
+      stack[top++] = {ia, b.right};
+      stack[top++] = {ia, b.left};
     }
   }
 }

@@ -56,5 +56,83 @@ TEST(AabbTree, QueryNearFindsTheNearestBox) {
   }
 }
 
+// Random boxes of mixed sizes: many small ones and a few large ones, as a part's vertices,
+// edges and faces.
+std::vector<Eigen::AlignedBox3d> MixedBoxes(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<double> u(0, 10), small(0, 0.3), large(2, 8);
+  std::vector<Eigen::AlignedBox3d> boxes;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
+    const bool big = i % 7 == 0;
+    auto size = [&] { return big ? large(rng) : small(rng); };
+    boxes.emplace_back(lo, lo + Eigen::Vector3d(size(), size(), size()));
+  }
+  return boxes;
+}
+
+TEST(AabbTree, SurfaceAreaTreeFindsExactlyTheOverlappingBoxes) {
+  std::mt19937_64 rng(11);
+  const auto boxes = MixedBoxes(rng, 700);
+  const AabbTree tree(boxes, AabbTree::Split::kSurfaceArea);
+  EXPECT_EQ(tree.size(), 700);
+  std::uniform_real_distribution<double> u(0, 10);
+  for (int q = 0; q < 100; ++q) {
+    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
+    const Eigen::AlignedBox3d query(lo, lo + Eigen::Vector3d::Constant(0.7));
+    std::set<int> found, expected;
+    tree.Query(query, [&](int i) { EXPECT_TRUE(found.insert(i).second); });
+    for (int i = 0; i < 700; ++i) {
+      if (boxes[i].intersects(query)) expected.insert(i);
+    }
+    EXPECT_EQ(found, expected);
+  }
+}
+
+TEST(AabbTree, SurfaceAreaTreeOfIdenticalBoxesStaysShallow) {
+  // Every cut costs the same: a tree that took the first cut each time would be 2000 deep and
+  // overflow the traversal stack. It must still answer, and find every box.
+  const std::vector<Eigen::AlignedBox3d> boxes(
+      2000, Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()));
+  const AabbTree tree(boxes, AabbTree::Split::kSurfaceArea);
+  int found = 0;
+  tree.Query(boxes[0], [&](int) { ++found; });
+  EXPECT_EQ(found, 2000);
+}
+
+TEST(AabbTree, RefitAndPairQueryMatchBruteForce) {
+  // Tree A is built at one place, its items then moved by a rigid motion and refitted; the
+  // dual traversal must report exactly the overlapping pairs of the moved boxes and B's.
+  for (const auto split : {AabbTree::Split::kMedian, AabbTree::Split::kSurfaceArea}) {
+    std::mt19937_64 rng(17);
+    const auto boxes_a = MixedBoxes(rng, 300), boxes_b = MixedBoxes(rng, 500);
+    const AabbTree tree_a(boxes_a, split), tree_b(boxes_b, split);
+    const Eigen::Vector3d shift(1.5, -0.5, 2.0);
+    std::vector<Eigen::AlignedBox3d> moved;
+    for (const auto& b : boxes_a) moved.emplace_back(b.min() + shift, b.max() + shift);
+    AabbTreeBoxes refit;
+    tree_a.Refit([&](int i) { return moved[i]; }, refit);
+    std::set<std::pair<int, int>> found, expected;
+    tree_a.QueryPairs(refit, tree_b, [&](int i, int j) {
+      EXPECT_TRUE(found.insert({i, j}).second);
+    });
+    for (int i = 0; i < 300; ++i) {
+      for (int j = 0; j < 500; ++j) {
+        if (moved[i].intersects(boxes_b[j])) expected.insert({i, j});
+      }
+    }
+    EXPECT_FALSE(expected.empty());
+    EXPECT_EQ(found, expected);
+  }
+}
+
+TEST(AabbTree, BoxesSquaredDistanceMatchesEigen) {
+  std::mt19937_64 rng(23);
+  const auto boxes = MixedBoxes(rng, 200);
+  for (size_t i = 0; i + 1 < boxes.size(); ++i) {
+    EXPECT_NEAR(BoxesSquaredDistance(boxes[i], boxes[i + 1]),
+                boxes[i].squaredExteriorDistance(boxes[i + 1]), 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace cfverify::geometry

@@ -3,6 +3,9 @@ add_executable(bench_contacts bench_contacts.cc)
 target_link_libraries(bench_contacts PRIVATE cfverify::contact cfverify::geometry fcl
                                              benchmark::benchmark)
 target_compile_definitions(bench_contacts PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+add_executable(count_contact_queries count_contact_queries.cc)
+target_link_libraries(count_contact_queries PRIVATE cfverify::contact cfverify::geometry)
+target_compile_definitions(count_contact_queries PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
 
 add_executable(bench_robot bench_robot.cc)
 target_link_libraries(bench_robot PRIVATE cfverify::robot cfverify::geometry benchmark::benchmark

@@ -1048,7 +1048,7 @@ void ContactDetector::Distance() {
     box.extend(a1);
     B_.element_tree().QueryNearBy(
         [&box](const Eigen::AlignedBox3d& other) {
-          return std::sqrt(geometry::BoxesSquaredDistance(box, other));
+          return geometry::BoxesSquaredDistance(box, other);
         },
         [&] { return best; },
         [&](int item) {

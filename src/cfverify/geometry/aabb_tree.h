@@ -66,10 +66,10 @@ class AabbTree {
   template <typename Bound, typename Visit>
   void QueryNear(const Eigen::Vector3d& p, Bound&& bound, Visit&& visit) const;
 
-  // The same with any lower bound distance(box) of the distance from the query to what a box
-  // holds (a box-to-box distance for a segment query, say).
-  template <typename Distance, typename Bound, typename Visit>
-  void QueryNearBy(Distance&& distance, Bound&& bound, Visit&& visit) const;
+  // The same with any lower bound squared_distance(box) of the squared distance from the query
+  // to what a box holds (a box-to-box distance for a segment query, say).
+  template <typename SquaredDistance, typename Bound, typename Visit>
+  void QueryNearBy(SquaredDistance&& squared_distance, Bound&& bound, Visit&& visit) const;
 
   // Recomputes every box of the tree from box_of(item), the items' boxes wherever they are now
   // (a moving part's elements in a fixed part's frame, say). Cost O(n).
@@ -226,27 +226,34 @@ void AabbTree::QueryIf(Overlaps&& overlaps, Visit&& visit) const {
 
 template <typename Bound, typename Visit>
 void AabbTree::QueryNear(const Eigen::Vector3d& p, Bound&& bound, Visit&& visit) const {
-  QueryNearBy([&p](const Eigen::AlignedBox3d& box) { return box.exteriorDistance(p); }, bound,
-              visit);
+  QueryNearBy(
+      [&p](const Eigen::AlignedBox3d& box) {
+        return (box.min() - p).array().max((p - box.max()).array()).max(0.0).matrix().squaredNorm();
+      },
+      bound, visit);
 }
 
-template <typename Distance, typename Bound, typename Visit>
-void AabbTree::QueryNearBy(Distance&& distance, Bound&& bound, Visit&& visit) const {
+template <typename SquaredDistance, typename Bound, typename Visit>
+void AabbTree::QueryNearBy(SquaredDistance&& squared_distance, Bound&& bound, Visit&& visit) const {
   if (nodes_.empty()) return;
+  auto within = [&bound](double d2) {
+    const double b = bound();
+    return d2 <= b * b;
+  };
   std::array<int, kMaxStack> stack;
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (distance(node.box) > bound()) continue;
+    if (!within(squared_distance(node.box))) continue;
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        if (distance(item_boxes_[i]) <= bound()) visit(items_[i]);
+        if (within(squared_distance(item_boxes_[i]))) visit(items_[i]);
       }
     } else {
       // Push the farther child first so that the nearer one is searched first.
-      const double dl = distance(nodes_[node.left].box);
-      const double dr = distance(nodes_[node.right].box);
+      const double dl = squared_distance(nodes_[node.left].box);
+      const double dr = squared_distance(nodes_[node.right].box);
       stack[top++] = dl <= dr ? node.right : node.left;
       stack[top++] = dl <= dr ? node.left : node.right;
     }
@@ -291,10 +298,17 @@ void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visi
     const Node& b = other.nodes_[ib];
     if (!BoxesOverlap(mine.nodes[ia], b.box)) continue;
     if (a.count > 0 && b.count > 0) {
-      for (int i = a.first; i < a.first + a.count; ++i) {
+      // Two leaves: the other's items that meet this whole leaf, then item by item.
+      std::array<int, kLeafSize> near;
+      int num_near = 0;
+      for (int j = b.first; j < b.first + b.count; ++j) {
+        if (BoxesOverlap(mine.nodes[ia], other.item_boxes_[j])) near[num_near++] = j;
+      }
+      for (int i = a.first; i < a.first + a.count && num_near > 0; ++i) {
         const Eigen::AlignedBox3d& box = mine.items[i];
         if (!BoxesOverlap(box, b.box)) continue;
-        for (int j = b.first; j < b.first + b.count; ++j) {
+        for (int k = 0; k < num_near; ++k) {
+          const int j = near[k];
           if (BoxesOverlap(box, other.item_boxes_[j])) visit(items_[i], other.items_[j]);
         }
       }

@@ -43,6 +43,7 @@ class ContactGeometry {
   // True when a face is one convex loop: its overlap with another face is one clip.
   bool FaceConvex(int face) const { return face_convex_[face]; }
 
+  int num_elements() const { return static_cast<int>(element_boxes_P_.size()); }
   // Element e of kind k has index ElementSlot(k, e) in element_boxes_P().
   int ElementSlot(ElementKind kind, int index) const {
     return kind == ElementKind::kVertex ? index
@@ -70,8 +71,6 @@ class ContactGeometry {
   // True when element `inner` lies in the closure of element `outer` (is `outer` itself or one
   // of its boundary elements).
   bool InClosure(ElementRef inner, ElementRef outer) const;
-  // The elements whose closure holds `e` (e itself, its edges and faces), for dominance tests.
-  const std::vector<ElementRef>& Parents(ElementRef e) const;
 
  private:
   geometry::Polyhedron poly_;
@@ -86,9 +85,8 @@ class ContactGeometry {
   std::vector<std::array<int, 2>> carried_;  // by edge
   geometry::AabbTree triangle_tree_;
   std::vector<int> triangle_face_;
-  std::vector<std::vector<int>> face_vertices_;   // sorted, for InClosure
-  std::vector<std::vector<int>> face_edges_;      // sorted
-  std::vector<std::vector<ElementRef>> parents_;  // by slot
+  std::vector<std::vector<int>> face_vertices_;  // sorted, for InClosure
+  std::vector<std::vector<int>> face_edges_;     // sorted
 };
 
 inline bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const {

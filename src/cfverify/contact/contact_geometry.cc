@@ -102,42 +102,16 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
   for (size_t f = 0; f < F.size(); ++f) {
     for (int t : F[f].triangles) triangle_face_[t] = static_cast<int>(f);
   }
-
-  // Parents: an element, then the edges and faces whose closure holds it.
-  parents_.resize(element_boxes_P_.size());
-  for (size_t v = 0; v < V.size(); ++v) {
-    auto& p = parents_[ElementSlot(ElementKind::kVertex, v)];
-    p.push_back({ElementKind::kVertex, static_cast<int>(v)});
-    for (int e : V[v].edges) p.push_back({ElementKind::kEdge, e});
-    for (int f : V[v].faces) p.push_back({ElementKind::kFace, f});
-  }
-  for (size_t e = 0; e < E.size(); ++e) {
-    auto& p = parents_[ElementSlot(ElementKind::kEdge, e)];
-    p.push_back({ElementKind::kEdge, static_cast<int>(e)});
-    p.push_back({ElementKind::kFace, E[e].face_left});
-    if (E[e].face_right != E[e].face_left) p.push_back({ElementKind::kFace, E[e].face_right});
-  }
-  for (size_t f = 0; f < F.size(); ++f) {
-    parents_[ElementSlot(ElementKind::kFace, f)].push_back(
-        {ElementKind::kFace, static_cast<int>(f)});
-  }
-}
-
-const std::vector<ElementRef>& ContactGeometry::Parents(ElementRef e) const {
-  return parents_[ElementSlot(e.kind, e.index)];
 }
 
 void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& b) {
-  auto elements = [](const ContactGeometry& g) {
-    return g.poly().vertices().size() + g.poly().edges().size() + g.poly().faces().size();
-  };
-  const size_t n = elements(a) + elements(b);
+  const size_t n = a.num_elements() + b.num_elements();
   p_A_B.reserve(a.poly().vertices().size());
   nhat_A_B.reserve(a.poly().faces().size());
   offset_A_B.reserve(a.poly().faces().size());
-  boxes_A_B.reserve(elements(a));
-  tree_A_B.nodes.reserve(2 * elements(a));
-  tree_A_B.items.reserve(elements(a));
+  boxes_A_B.reserve(a.num_elements());
+  tree_A_B.nodes.reserve(2 * a.num_elements());
+  tree_A_B.items.reserve(a.num_elements());
   candidates.reserve(4 * n);
   ordered.reserve(4 * n);
   touching.reserve(2 * n);

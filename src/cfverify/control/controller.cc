@@ -185,10 +185,7 @@ void TrackedEc::Evaluate(const Pose& X_WA, const Pose& X_WB, Vector3d* p_A_W, Ve
 ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
   // Sized from the parts' element counts (n), the queries of a motion stay within these
   // buffers (cfverify_control_noalloc_test).
-  auto elements = [](const contact::ContactGeometry& g) {
-    return g.poly().vertices().size() + g.poly().edges().size() + g.poly().faces().size();
-  };
-  const size_t n = elements(m.a()) + elements(m.b());
+  const size_t n = m.a().num_elements() + m.b().num_elements();
   contact_ws.Reserve(m.a(), m.b());
   springs.reserve(256 + 2 * n);
   unintended.reserve(256 + 2 * n);

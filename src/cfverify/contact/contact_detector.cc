@@ -176,8 +176,7 @@ class ContactDetector {
   // Calls visit(a', b') for the pair (a, b) of tree items and the pairs of the vertices that
   // ride along with them.
   template <typename Visit>
-  void ForEachPairNear(const std::array<int, 2>& no_vertices, ElementRef a, ElementRef b,
-                       Visit&& visit) const;
+  void ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const;
   // True when a face of one pair member has the other member wholly beyond the tolerance on
   // one side of its plane (a cheap reject before the exact tests).
   bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
@@ -324,12 +323,12 @@ void ContactDetector::BoxesA() {
 }
 
 template <typename Visit>
-void ContactDetector::ForEachPairNear(const std::array<int, 2>& no_vertices, ElementRef a,
-                                      ElementRef b, Visit&& visit) const {
+void ContactDetector::ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const {
   // The pair itself, then the vertices that ride along with either edge: every pair of
   // elements of A and B is reached exactly once this way.
-  const auto& carried_a = a.kind == ElementKind::kEdge ? A_.CarriedVertices(a.index) : no_vertices;
-  const auto& carried_b = b.kind == ElementKind::kEdge ? B_.CarriedVertices(b.index) : no_vertices;
+  static constexpr std::array<int, 2> kNone{-1, -1};
+  const auto& carried_a = a.kind == ElementKind::kEdge ? A_.CarriedVertices(a.index) : kNone;
+  const auto& carried_b = b.kind == ElementKind::kEdge ? B_.CarriedVertices(b.index) : kNone;
   visit(a, b);
   for (int va : carried_a) {
     if (va >= 0) visit(ElementRef{ElementKind::kVertex, va}, b);
@@ -347,9 +346,8 @@ void ContactDetector::ForEachPairNear(const std::array<int, 2>& no_vertices, Ele
 void ContactDetector::BroadPhase() {
   ws_.candidates.clear();
   const auto& boxes_B = B_.element_boxes_P();
-  const std::array<int, 2> none{-1, -1};
   A_.element_tree().QueryPairs(ws_.tree_A_B, B_.element_tree(), [&](int item_a, int item_b) {
-    ForEachPairNear(none, A_.SlotElement(A_.TreeItemSlot(item_a)),
+    ForEachPairNear(A_.SlotElement(A_.TreeItemSlot(item_a)),
                     B_.SlotElement(B_.TreeItemSlot(item_b)), [&](ElementRef a, ElementRef b) {
                       const auto& box_a = ws_.boxes_A_B[A_.ElementSlot(a.kind, a.index)];
                       const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];

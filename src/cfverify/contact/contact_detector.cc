@@ -45,19 +45,11 @@ bool InsideFace(const ContactGeometry& g, int face, const Vector2d& q) {
   return inside;
 }
 
-// Squared distance from q to the segment a-b, in 2-D.
-double PointSegmentSquaredDistance2d(const Vector2d& q, const Vector2d& a, const Vector2d& b) {
-  const Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - q).squaredNorm();
-}
-
 // Distance from q to the nearest boundary segment of a face.
 double FaceBoundaryDistance(const ContactGeometry& g, int face, const Vector2d& q) {
   double d2 = kInf;
   for (const auto& s : g.face_segments(face)) {
-    d2 = std::min(d2, PointSegmentSquaredDistance2d(q, s.a, s.b));
+    d2 = std::min(d2, geometry::PointSegmentSquaredDistance2d(q, s.a, s.b));
   }
   return std::sqrt(d2);
 }
@@ -66,7 +58,7 @@ double FaceBoundaryDistance(const ContactGeometry& g, int face, const Vector2d& 
 bool OverOrNearFace(const ContactGeometry& g, int face, const Vector2d& q, double tol) {
   if (InsideFace(g, face, q)) return true;
   for (const auto& s : g.face_segments(face)) {
-    if (PointSegmentSquaredDistance2d(q, s.a, s.b) <= tol * tol) return true;
+    if (geometry::PointSegmentSquaredDistance2d(q, s.a, s.b) <= tol * tol) return true;
   }
   return false;
 }
@@ -80,7 +72,7 @@ bool PointTouchesFace(const ContactGeometry& g, int face, const Vector3d& p, dou
   const Vector2d q = FaceUv(f, p);
   double boundary2 = kInf;
   for (const auto& s : g.face_segments(face)) {
-    const double d2 = PointSegmentSquaredDistance2d(q, s.a, s.b);
+    const double d2 = geometry::PointSegmentSquaredDistance2d(q, s.a, s.b);
     if (s.convex && d2 <= tol * tol) return false;
     boundary2 = std::min(boundary2, d2);
   }

@@ -226,11 +226,9 @@ void AabbTree::QueryIf(Overlaps&& overlaps, Visit&& visit) const {
 
 template <typename Bound, typename Visit>
 void AabbTree::QueryNear(const Eigen::Vector3d& p, Bound&& bound, Visit&& visit) const {
-  QueryNearBy(
-      [&p](const Eigen::AlignedBox3d& box) {
-        return (box.min() - p).array().max((p - box.max()).array()).max(0.0).matrix().squaredNorm();
-      },
-      bound, visit);
+  QueryNearBy([point = Eigen::AlignedBox3d(p, p)](
+                  const Eigen::AlignedBox3d& box) { return BoxesSquaredDistance(box, point); },
+              bound, visit);
 }
 
 template <typename SquaredDistance, typename Bound, typename Visit>

@@ -8,6 +8,24 @@
 namespace cfverify::geometry {
 namespace {
 
+// 100 random cubic queries of side `side` in [0, 10]^3: the tree finds exactly the boxes a
+// brute-force scan finds, each once.
+void ExpectQueriesMatchBruteForce(const AabbTree& tree,
+                                  const std::vector<Eigen::AlignedBox3d>& boxes, double side,
+                                  std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 10);
+  for (int q = 0; q < 100; ++q) {
+    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
+    const Eigen::AlignedBox3d query(lo, lo + Eigen::Vector3d::Constant(side));
+    std::set<int> found, expected;
+    tree.Query(query, [&](int i) { EXPECT_TRUE(found.insert(i).second); });
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      if (boxes[i].intersects(query)) expected.insert(static_cast<int>(i));
+    }
+    EXPECT_EQ(found, expected);
+  }
+}
+
 TEST(AabbTree, QueryFindsExactlyTheOverlappingBoxes) {
   // Against a brute-force scan, on random boxes.
   std::mt19937_64 rng(3);
@@ -17,17 +35,7 @@ TEST(AabbTree, QueryFindsExactlyTheOverlappingBoxes) {
     const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
     boxes.emplace_back(lo, lo + Eigen::Vector3d(s(rng), s(rng), s(rng)));
   }
-  const AabbTree tree(boxes);
-  for (int q = 0; q < 100; ++q) {
-    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
-    const Eigen::AlignedBox3d query(lo, lo + Eigen::Vector3d::Constant(1.0));
-    std::set<int> found, expected;
-    tree.Query(query, [&](int i) { EXPECT_TRUE(found.insert(i).second); });
-    for (int i = 0; i < 1000; ++i) {
-      if (boxes[i].intersects(query)) expected.insert(i);
-    }
-    EXPECT_EQ(found, expected);
-  }
+  ExpectQueriesMatchBruteForce(AabbTree(boxes), boxes, 1.0, rng);
 }
 
 TEST(AabbTree, QueryNearFindsTheNearestBox) {
@@ -75,17 +83,7 @@ TEST(AabbTree, SurfaceAreaTreeFindsExactlyTheOverlappingBoxes) {
   const auto boxes = MixedBoxes(rng, 700);
   const AabbTree tree(boxes, AabbTree::Split::kSurfaceArea);
   EXPECT_EQ(tree.size(), 700);
-  std::uniform_real_distribution<double> u(0, 10);
-  for (int q = 0; q < 100; ++q) {
-    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
-    const Eigen::AlignedBox3d query(lo, lo + Eigen::Vector3d::Constant(0.7));
-    std::set<int> found, expected;
-    tree.Query(query, [&](int i) { EXPECT_TRUE(found.insert(i).second); });
-    for (int i = 0; i < 700; ++i) {
-      if (boxes[i].intersects(query)) expected.insert(i);
-    }
-    EXPECT_EQ(found, expected);
-  }
+  ExpectQueriesMatchBruteForce(tree, boxes, 0.7, rng);
 }
 
 TEST(AabbTree, SurfaceAreaTreeOfIdenticalBoxesStaysShallow) {

@@ -55,10 +55,7 @@ double SegmentSegmentClosest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
 
 double PointSegmentDistance2d(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
                               const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - q).norm();
+  return std::sqrt(PointSegmentSquaredDistance2d(q, a, b));
 }
 
 namespace {

@@ -3,6 +3,7 @@
 // Small exact geometric primitives on points, segments and polygons, used by contact
 // detection. All are allocation-free unless they take an output vector.
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -21,9 +22,18 @@ double SegmentSegmentClosest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
                              const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, double* s,
                              double* t, Eigen::Vector3d* c_p, Eigen::Vector3d* c_q);
 
-// Distance from the 2-D point q to the segment [a, b].
+// Distance from the 2-D point q to the segment [a, b], and its square (for comparisons
+// against a squared tolerance, without a square root).
 double PointSegmentDistance2d(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
                               const Eigen::Vector2d& b);
+// Inline: the contact rules call it in their inner loops.
+inline double PointSegmentSquaredDistance2d(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                                            const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - q).squaredNorm();
+}
 
 // Proper crossing of the 2-D segments [p0, p1] and [q0, q1]: true when they intersect at a
 // single point; s and t are the parameters of that point on each. Parallel segments never

@@ -50,6 +50,12 @@ if(CFVERIFY_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if((CFVERIFY_SANITIZE OR CFVERIFY_TSAN) AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  # Line tables are all the sanitizers' reports need (a file and line in every frame); full
+  # debug information of the Eigen-heavy files makes them compile 1.5 times slower.
+  add_compile_options(-g1)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

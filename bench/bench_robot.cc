@@ -19,6 +19,7 @@
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/geometry/triangle_mesh.h"
 #include "cfverify/robot/collision.h"
 #include "cfverify/robot/ik.h"
@@ -31,13 +32,13 @@ namespace {
 
 const RobotModel& Kr16() {
   static const RobotModel model =
-      RobotModel::FromUrdfFile(std::string(CFVERIFY_DATA_DIR) + "/robots/kuka_kr16_2/kr16_2.urdf");
+      RobotModel::FromUrdfFile(RepositoryDataDir() / "robots/kuka_kr16_2/kr16_2.urdf");
   return model;
 }
 
 const RobotModel& Kuka361() {
   static const RobotModel model =
-      RobotModel::FromUrdfFile(std::string(CFVERIFY_DATA_DIR) + "/robots/kuka361/kuka361.urdf");
+      RobotModel::FromUrdfFile(RepositoryDataDir() / "robots/kuka361/kuka361.urdf");
   return model;
 }
 

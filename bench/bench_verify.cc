@@ -10,6 +10,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/graph/contact_state_graph.h"
 #include "cfverify/scenario/scenario.h"
 #include "cfverify/verify/verify.h"
@@ -30,8 +31,7 @@ const Loaded& Scenario(const std::string& name) {
     if (n == name) return l;
   }
   Loaded l;
-  l.scenario = scenario::LoadScenario(std::filesystem::path(CFVERIFY_DATA_DIR) / "scenarios" /
-                                      (name + ".yaml"));
+  l.scenario = scenario::LoadScenario(RepositoryDataDir() / "scenarios" / (name + ".yaml"));
   l.models = scenario::BuildScenarioModels(l.scenario);
   l.graph = graph::LoadGraphFile(*l.scenario.graph.file);
   cache.emplace_back(name, std::move(l));

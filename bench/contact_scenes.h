@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/geometry/triangle_mesh.h"
 
@@ -18,7 +19,7 @@ using Eigen::Vector3d;
 using geometry::Polyhedron;
 using geometry::TriangleMesh;
 
-inline const std::string kData = CFVERIFY_DATA_DIR;
+inline const std::string kData = RepositoryDataDir().string();
 
 inline Pose At(const Vector3d& p, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
   Pose X = Pose::Identity();

@@ -10,15 +10,15 @@ function(cfverify_add_library name)
 endfunction()
 
 # cfverify_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
-# Tests find the repository's data through the CFVERIFY_DATA_DIR definition.
+# Tests find the repository's data through cfverify::RepositoryDataDir() (common/data_dir.h).
 function(cfverify_add_test name)
   if(NOT CFVERIFY_BUILD_TESTS)
     return()
   endif()
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} cfverify::data_dir GTest::gtest GTest::gmock
+                                        GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
                        "CFVERIFY_DATA_DIR=${CFVERIFY_DATA_DIR}")
 endfunction()

@@ -13,15 +13,13 @@ scale=${1:-1}
 declare -A runs=([mesh]=1200 [urdf]=30000 [scenario]=30000 [graph]=3000)
 build_dir=${BUILD_DIR:-build-fuzz}
 
-CXX=${CXX:-clang++} cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCFVERIFY_FUZZ=ON -DCFVERIFY_BUILD_TESTS=OFF -DCFVERIFY_BUILD_BENCHMARKS=OFF >&2
+BUILD_DIR=$build_dir scripts/build.sh --fuzz >/dev/null
 # Every fuzz/fuzz_NAME.cc is a target.
 available=()
 for f in fuzz/fuzz_*.cc; do
   t=${f#fuzz/fuzz_}
   available+=("${t%.cc}")
 done
-cmake --build "$build_dir" -j "${JOBS:-$(nproc)}" --target "${available[@]/#/fuzz_}" >&2
 
 # Seed corpora: every input file of the repository the target reads.
 corpus_root="$build_dir/corpus"

@@ -11,6 +11,8 @@ fi
 packages=(
   # toolchain
   build-essential cmake pkg-config git ca-certificates clang-format
+  # faster builds: Ninja, and a compiler cache that later builds (and CI runs) reuse
+  ninja-build ccache
   # libraries (docs/dependencies.md says what each is for)
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev

@@ -4,7 +4,7 @@ add_executable(cfverify main.cc part_spec.cc cmd_mesh.cc cmd_contacts.cc cmd_dem
 target_link_libraries(cfverify PRIVATE cfverify::viewer cfverify::verify cfverify::graph cfverify::scenario
                                        cfverify::control cfverify::robot cfverify::contact cfverify::io cfverify::geometry cfverify::common
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(cfverify PRIVATE CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+target_link_libraries(cfverify PRIVATE cfverify::data_dir)
 set_target_properties(cfverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(CFVERIFY_BUILD_TESTS)

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/verify/scenario_problem.h"
@@ -25,12 +26,6 @@ namespace cfverify::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The repository's data folder: $CFVERIFY_DATA_DIR, else the one the build was made from.
-fs::path DataDir() {
-  if (const char* env = std::getenv("CFVERIFY_DATA_DIR"); env && *env) return env;
-  return CFVERIFY_DATA_DIR;
-}
 
 // The bundled scenarios the demo runs, in order (data/scenarios/NAME.yaml).
 struct DemoScenario {
@@ -73,11 +68,11 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
   cmd->callback([out_dir, threads, &ctx] {
     const auto t0 = std::chrono::steady_clock::now();
     std::ostream& log = ctx.json ? std::cerr : std::cout;
-    log << "cfverify demo: verifying the bundled scenarios (" << (DataDir() / "scenarios").string()
-        << ") for the Kuka 361\n";
+    log << "cfverify demo: verifying the bundled scenarios ("
+        << (RepositoryDataDir() / "scenarios").string() << ") for the Kuka 361\n";
     nlohmann::json doc = {{"output", *out_dir}, {"scenarios", nlohmann::json::array()}};
     for (const DemoScenario& s : kDemoScenarios) {
-      const fs::path file = DataDir() / "scenarios" / (std::string(s.name) + ".yaml");
+      const fs::path file = RepositoryDataDir() / "scenarios" / (std::string(s.name) + ".yaml");
       const fs::path out = fs::path(*out_dir) / s.name;
       log << "\n" << s.name << ": " << s.what << "\n";
       verify::LoadedScenario l = verify::LoadScenarioForVerification(file, log);

@@ -1,4 +1,5 @@
 #include "cfverify/contact/contact_detector.h"
+#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <limits>
@@ -17,7 +18,7 @@ using Eigen::Vector3d;
 using geometry::MakeBoxMesh;
 using geometry::Polyhedron;
 
-const std::string kData = CFVERIFY_DATA_DIR;
+const std::string kData = RepositoryDataDir().string();
 constexpr double kSide = 0.1;  // the cube A
 constexpr double kHalf = kSide / 2;
 constexpr double kTableTop = 0.05;  // table B: 1 x 1 x 0.1 box centred at the origin

@@ -10,6 +10,7 @@
 #include <fcl/fcl.h>
 #include <gtest/gtest.h>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/geometry/triangle_mesh.h"
 
@@ -20,7 +21,7 @@ using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
-const std::string kData = CFVERIFY_DATA_DIR;
+const std::string kData = RepositoryDataDir().string();
 
 struct Part {
   geometry::TriangleMesh mesh;

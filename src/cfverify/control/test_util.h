@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/error.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/control/controller.h"
@@ -31,7 +32,7 @@ using Eigen::AngleAxisd;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-inline std::filesystem::path DataDir() { return CFVERIFY_DATA_DIR; }
+inline std::filesystem::path DataDir() { return RepositoryDataDir(); }
 
 inline std::shared_ptr<const ContactGeometry> Part(const geometry::TriangleMesh& mesh) {
   return std::make_shared<const ContactGeometry>(geometry::Polyhedron::FromMesh(mesh));

@@ -1,4 +1,5 @@
 #include "cfverify/geometry/polyhedron.h"
+#include "cfverify/common/data_dir.h"
 
 #include <algorithm>
 #include <array>
@@ -26,7 +27,7 @@ using ::testing::HasSubstr;
 using Vec3 = Eigen::Vector3d;
 
 std::string DataPath(const std::string& relative) {
-  return std::string(CFVERIFY_DATA_DIR) + "/" + relative;
+  return (RepositoryDataDir() / relative).string();
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
 #include "cfverify/geometry/triangle_mesh.h"
+#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <limits>
@@ -21,7 +22,7 @@ using ::testing::HasSubstr;
 using Vec3 = Eigen::Vector3d;
 
 std::string DataPath(const std::string& relative) {
-  return std::string(CFVERIFY_DATA_DIR) + "/" + relative;
+  return (RepositoryDataDir() / relative).string();
 }
 
 // Signed volume of a closed, outward-oriented mesh (divergence theorem).

@@ -12,11 +12,12 @@
 
 #include <Eigen/Core>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/robot/robot_model.h"
 
 namespace cfverify::robot::testing {
 
-inline std::filesystem::path DataDir() { return CFVERIFY_DATA_DIR; }
+inline std::filesystem::path DataDir() { return RepositoryDataDir(); }
 inline std::filesystem::path Kr16Urdf() { return DataDir() / "robots/kuka_kr16_2/kr16_2.urdf"; }
 inline std::filesystem::path Kuka361Urdf() { return DataDir() / "robots/kuka361/kuka361.urdf"; }
 

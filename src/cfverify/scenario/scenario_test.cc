@@ -1,4 +1,5 @@
 #include "cfverify/scenario/scenario.h"
+#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <filesystem>
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-fs::path DataDir() { return CFVERIFY_DATA_DIR; }
+fs::path DataDir() { return RepositoryDataDir(); }
 fs::path TestDir() { return DataDir() / "scenarios" / "test"; }
 // Inline documents are named as if they lived next to the fixtures, so that their relative
 // paths reach the repository's data.

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/neighbours.h"
 #include "cfverify/robot/kinematics.h"
@@ -62,7 +63,7 @@ std::string CfText(const contact::ContactFormation& cf) { return cf.ToString(); 
 class BundledScenario : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BundledScenario, EveryWitnessCsvReplays) {
-  const fs::path file = fs::path(CFVERIFY_DATA_DIR) / "scenarios" / (GetParam() + ".yaml");
+  const fs::path file = RepositoryDataDir() / "scenarios" / (GetParam() + ".yaml");
   std::ostringstream log;
   const LoadedScenario l = LoadScenarioForVerification(file, log);
   VerifyOptions options;

@@ -52,9 +52,7 @@ cfverify_add_test(cfverify_viewer_test
 if(CFVERIFY_BUILD_TESTS)
   # Writes the browser test's page: the Kuka 361 with a hand-made graph (test data).
   add_executable(cfverify_viewer_test_page viewer_test_page.cc)
-  target_link_libraries(cfverify_viewer_test_page PRIVATE cfverify::viewer)
-  target_compile_definitions(cfverify_viewer_test_page PRIVATE
-                             CFVERIFY_DATA_DIR="${CFVERIFY_DATA_DIR}")
+  target_link_libraries(cfverify_viewer_test_page PRIVATE cfverify::viewer cfverify::data_dir)
   # Drives that page in headless Chromium through chromedriver (viewer/test/browser_test.mjs);
   # exit code 77 (skipped) only when chromium or chromedriver is not installed.
   add_test(NAME cfverify_viewer_browser_test

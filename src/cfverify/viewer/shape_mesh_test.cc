@@ -1,4 +1,5 @@
 #include "cfverify/robot/shape_mesh.h"
+#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <map>
@@ -131,8 +132,8 @@ TEST(ShapeMeshTest, CollisionShapeMeshesOfEveryPrimitive) {
 }
 
 TEST(ShapeMeshTest, CollisionMeshesAreWhatFclHolds) {
-  const RobotModel model = RobotModel::FromUrdfFile(std::filesystem::path(CFVERIFY_DATA_DIR) /
-                                                    "robots/kuka_kr16_2/kr16_2.urdf");
+  const RobotModel model =
+      RobotModel::FromUrdfFile(RepositoryDataDir() / "robots/kuka_kr16_2/kr16_2.urdf");
   const std::vector<geometry::TriangleMesh> meshes = CollisionShapeMeshes(model);
   ASSERT_EQ(meshes.size(), model.collision_shapes().size());
   int num_meshes = 0;

@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/contact/contact_detector.h"
@@ -26,7 +27,7 @@
 namespace cfverify::viewer::testing {
 
 inline std::filesystem::path Kuka361Urdf() {
-  return std::filesystem::path(CFVERIFY_DATA_DIR) / "robots/kuka361/kuka361.urdf";
+  return RepositoryDataDir() / "robots/kuka361/kuka361.urdf";
 }
 
 // Everything a ViewerScene points to, kept alive together.

@@ -93,3 +93,37 @@ if(CFVERIFY_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# ---- Install: the layers' static libraries, their headers and the command line, with a CMake
+# package (find_package(cfverify), targets cfverify::<layer>) ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+get_property(cfverify_libraries GLOBAL PROPERTY CFVERIFY_LIBRARIES)
+install(TARGETS ${cfverify_libraries} EXPORT cfverifyTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS cfverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/cfverify DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.h"
+        PATTERN "*_test.h" EXCLUDE PATTERN "test_*.h" EXCLUDE PATTERN "testing.h" EXCLUDE)
+set(cfverify_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/cfverify)
+install(EXPORT cfverifyTargets NAMESPACE cfverify:: DESTINATION ${cfverify_cmake_dir})
+configure_package_config_file(cmake/cfverifyConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/cfverifyConfig.cmake
+                              INSTALL_DESTINATION ${cfverify_cmake_dir})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cfverifyConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cfverifyConfig.cmake
+              ${PROJECT_BINARY_DIR}/cfverifyConfigVersion.cmake
+        DESTINATION ${cfverify_cmake_dir})
+
+# A consumer project built against a fresh install (examples/consumer). Not in the sanitizer
+# builds, whose libraries need the sanitizers' flags in every program that links them.
+if(CFVERIFY_BUILD_TESTS AND NOT CFVERIFY_SANITIZE AND NOT CFVERIFY_TSAN)
+  add_test(NAME install_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer
+                   -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+                   -P ${PROJECT_SOURCE_DIR}/cmake/consumer_test.cmake)
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+endif()

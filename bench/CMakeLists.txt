@@ -23,5 +23,5 @@ target_link_libraries(bench_verify PRIVATE cfverify::verify cfverify::scenario c
 target_link_libraries(bench_verify PRIVATE cfverify::data_dir)
 
 add_executable(bench_graph bench_graph.cc)
-target_link_libraries(bench_graph PRIVATE cfverify::graph cfverify::control benchmark::benchmark)
+target_link_libraries(bench_graph PRIVATE cfverify::generation cfverify::control benchmark::benchmark)
 target_link_libraries(bench_graph PRIVATE cfverify::data_dir)

@@ -1,12 +1,15 @@
 # cfverify_add_library(NAME SOURCES ... DEPS ...): one library per layer, with an ALIAS
-# cfverify::NAME. Headers are included as "cfverify/<layer>/<file>.h" from src/.
+# cfverify::NAME, the name it is also installed and exported under (find_package(cfverify)).
+# Headers are included as "cfverify/<layer>/<file>.h" from src/ (include/ once installed).
 function(cfverify_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(cfverify_${name} STATIC ${ARG_SOURCES})
   add_library(cfverify::${name} ALIAS cfverify_${name})
-  target_include_directories(cfverify_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(cfverify_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                     $<INSTALL_INTERFACE:include>)
   target_link_libraries(cfverify_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  set_target_properties(cfverify_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(cfverify_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  set_property(GLOBAL APPEND PROPERTY CFVERIFY_LIBRARIES cfverify_${name})
 endfunction()
 
 # cfverify_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,10 @@ struct CliContext {
 
 // Adds the `--json` flag every command takes.
 void AddJsonFlag(CLI::App& command, CliContext& ctx);
+
+// Adds `--threads N`, the thread count of every command that runs in parallel: N >= 0, 0 for
+// every core; unset, the scenario's verify.threads applies.
+void AddThreadsOption(CLI::App& command, std::optional<int>& threads);
 
 // Prints `doc` on stdout as one JSON document (indented, full precision).
 void PrintJson(const nlohmann::json& doc);

@@ -78,9 +78,17 @@ expect contacts_short_pose nonzero 'expected 7 numbers' -- \
   "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1"
 expect contacts_bad_box nonzero 'expected box:SX,SY,SZ' -- \
   "$bin" contacts --a box:0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 1 0 0 0"
-expect contacts_negative_tolerance nonzero 'tolerance must be' -- \
+expect contacts_negative_tolerance nonzero 'tolerance.*expected a finite number >= 0' -- \
   "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 1 0 0 0" \
   --tolerance -1
+expect contacts_nan_tolerance nonzero 'tolerance.*expected a finite number >= 0' -- \
+  "$bin" contacts --a box:0.1,0.1,0.1 --b box:1,1,0.1 --pose-a "0 0 0.1 1 0 0 0" \
+  --tolerance nan
+expect graph_negative_tolerance nonzero 'tolerance.*expected a finite number >= 0' -- \
+  "$bin" graph --in "$data/graphs/test/good.json" --a box:0.1,0.1,0.1 --b box:1,1,0.1 \
+  --tolerance -1
+expect graph_scale_without_parts nonzero 'scale-a requires --a|requires' -- \
+  "$bin" graph --in "$data/graphs/test/good.json" --scale-a 0.001
 expect contacts_missing_option nonzero 'pose-a' -- "$bin" contacts --a box:1,1,1 --b box:1,1,1
 
 # robot commands (docs/robot.md)
@@ -131,6 +139,19 @@ expect verify_corner 0 '"reachable"' -- "$bin" verify "$corner" -o "$tmp/v" --js
 expect verify_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/v/viewer.html"
 expect verify_corner_csv 0 '^step,phase,' -- bash -c "head -n 1 '$tmp'/v/arcs/*.csv | sort -u"
 expect verify_threads_identical 0 '^same$' -- bash -c "'$bin' verify '$corner' -o '$tmp/v1' --threads 1 2>/dev/null && '$bin' verify '$corner' -o '$tmp/v2' --threads 2 2>/dev/null && cmp -s '$tmp/v1/result.json' '$tmp/v2/result.json' && echo same"
+# --threads (and --samples) are checked alike by every command, before anything runs.
+expect demo_threads_negative nonzero 'threads.*not in range' -- \
+  "$bin" demo --threads -1 -o "$tmp/demo_threads"
+expect demo_threads_negative_wrote_nothing 0 '^none$' -- \
+  bash -c "test -e '$tmp/demo_threads' || echo none"
+expect generate_threads_negative nonzero 'threads.*not in range' -- \
+  "$bin" generate "$full" -o "$tmp/g_threads.json" --threads -1
+expect verify_threads_negative nonzero 'threads.*not in range' -- \
+  "$bin" verify "$corner" -o "$tmp/v_threads" --threads -1
+expect verify_samples_negative nonzero 'samples.*not in range' -- \
+  "$bin" verify "$corner" -o "$tmp/v_threads" --samples -1
+expect relax_threads_negative_json nonzero '"code":"usage"' -- \
+  "$bin" relax "$corner" --from 0 --to 1 --threads -1 --json
 expect verify_no_scenario nonzero 'no such scenario file' -- "$bin" verify "$tmp/none.yaml" -o "$tmp/v3"
 expect relax_ok 0 'feasible' -- "$bin" relax "$corner" --from 0 --to 1 -o "$tmp/a.csv"
 expect relax_csv 0 '^step,phase,' -- head -n 1 "$tmp/a.csv"

@@ -17,10 +17,8 @@ namespace cfverify::cli {
 namespace {
 
 struct ContactsOptions {
-  std::string a, b;
-  double scale_a = 1.0, scale_b = 1.0;
+  PartPairArgs parts;
   std::string pose_a, pose_b = "0 0 0 1 0 0 0";
-  double tolerance = 0.0;
 };
 
 void PrintText(const contact::ContactResult& r) {
@@ -49,28 +47,18 @@ void RegisterContactsCommand(CLI::App& app, CliContext& ctx) {
   auto opt = std::make_shared<ContactsOptions>();
   CLI::App* cmd = app.add_subcommand(
       "contacts", "Principal and elementary contacts between parts A and B at given poses");
-  cmd->add_option("--a", opt->a, "Part A: mesh file (STL, OBJ, PLY, OFF) or box:SX,SY,SZ")
-      ->required();
-  cmd->add_option("--b", opt->b, "Part B: mesh file or box:SX,SY,SZ")->required();
-  cmd->add_option("--scale-a", opt->scale_a, "Scale applied to A's mesh (0.001 for mm)");
-  cmd->add_option("--scale-b", opt->scale_b, "Scale applied to B's mesh");
+  AddPartPairOptions(*cmd, opt->parts, /*required=*/true);
   cmd->add_option("--pose-a", opt->pose_a, "X_WA as \"x y z qw qx qy qz\" (m, unit quaternion)")
       ->required();
   cmd->add_option("--pose-b", opt->pose_b, "X_WB as \"x y z qw qx qy qz\"; default identity");
-  cmd->add_option("--tolerance", opt->tolerance,
-                  "Contact tolerance in metres; default 1e-4 x the smaller part's size");
   AddJsonFlag(*cmd, ctx);
   cmd->callback([opt, &ctx] {
-    if (!(opt->tolerance >= 0.0) || !std::isfinite(opt->tolerance)) {
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat("--tolerance must be a finite number >= 0, got ", opt->tolerance));
-    }
     const Pose X_WA = ParsePose(opt->pose_a, "--pose-a");
     const Pose X_WB = ParsePose(opt->pose_b, "--pose-b");
-    const contact::ContactGeometry a(LoadPartPolyhedron(opt->a, opt->scale_a, "--a"));
-    const contact::ContactGeometry b(LoadPartPolyhedron(opt->b, opt->scale_b, "--b"));
+    const contact::ContactGeometry a = opt->parts.A();
+    const contact::ContactGeometry b = opt->parts.B();
     contact::ContactOptions options;
-    options.tolerance = opt->tolerance;
+    options.tolerance = opt->parts.tolerance;
     const contact::ContactResult r = contact::DetectContacts(a, b, X_WA, X_WB, options);
     if (ctx.json) {
       PrintJson(contact::ContactResultToJson(r));

@@ -63,7 +63,7 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       "Verify the bundled scenarios end to end (Kuka 361 with the AGH peg and its block; a cube "
       "in a corner) and write their result directories");
   cmd->add_option("-o,--output", *out_dir, "Output folder (created if missing)");
-  cmd->add_option("--threads", *threads, "Threads, 0 = every core (default: the scenario's)");
+  AddThreadsOption(*cmd, *threads);
   AddJsonFlag(*cmd, ctx);
   cmd->callback([out_dir, threads, &ctx] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -76,16 +76,10 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       const fs::path out = fs::path(*out_dir) / s.name;
       log << "\n" << s.name << ": " << s.what << "\n";
       verify::LoadedScenario l = verify::LoadScenarioForVerification(file, log);
-      verify::VerifyOptions options;
-      options.mode = verify::ParseMode(l.scenario.verify.mode);
-      options.start = l.scenario.verify.start;
-      options.samples = l.scenario.verify.samples;
-      options.seed = l.scenario.verify.seed;
-      options.threads = threads->value_or(l.scenario.verify.threads);
+      verify::VerifyOptions options = verify::VerifyOptionsOf(l.scenario.verify);
+      options.threads = threads->value_or(options.threads);
       ProgressBar bar;
-      options.progress = [&bar](int nd, int nt, int ad, int at) {
-        bar.Update(nd + ad, nt + at, StrCat("nodes ", nd, "/", nt, ", arcs ", ad, "/", at));
-      };
+      options.progress = VerifyProgress(bar);
       const verify::VerifyResult result = verify::Verify(l.problem(), options);
       bar.Finish();
       for (const std::string& w : verify::WriteResultDirectory(out, l.graph, result)) {
@@ -103,7 +97,8 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
         if (!n.feasible) log << "  state " << n.id << " infeasible: " << n.message << "\n";
       }
       for (const auto& a : result.arcs) {
-        if (a.status == verify::ArcStatus::kInfeasible && a.reason != "infeasible_node") {
+        if (a.status == verify::ArcStatus::kInfeasible &&
+            a.reason != verify::ArcReason::kInfeasibleNode) {
           log << "  transition " << a.from << " -> " << a.to << " infeasible: " << a.message
               << "\n";
         }

@@ -17,6 +17,7 @@
 #include "cfverify/graph/contact_state_graph.h"
 #include "cfverify/graph/generation.h"
 #include "cfverify/scenario/scenario.h"
+#include "cfverify/verify/scenario_problem.h"
 #include "cli.h"
 #include "progress.h"
 
@@ -43,8 +44,7 @@ void RegisterGenerateCommand(CLI::App& app, CliContext& ctx) {
       ->required();
   cmd->add_option("--seed", args->seed,
                   "Seed of every random choice (default: the scenario's verify.seed)");
-  cmd->add_option("--threads", args->threads,
-                  "Threads, 0 = every core (default: the scenario's verify.threads)");
+  AddThreadsOption(*cmd, args->threads);
   AddJsonFlag(*cmd, ctx);
   cmd->callback([args, &ctx] {
     const scenario::Scenario s = scenario::LoadScenario(args->scenario);
@@ -55,16 +55,10 @@ void RegisterGenerateCommand(CLI::App& app, CliContext& ctx) {
                          "graph (graph: {generate: {seeds: [...], auto_seeds: N}}), it names a "
                          "graph file instead"));
     }
-    if (args->threads && *args->threads < 0) {
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat("--threads: expected a value >= 0, got ", *args->threads));
-    }
     const scenario::ScenarioModels models = scenario::BuildScenarioModels(s, /*with_robot=*/false);
-    graph::GenerationOptions options;
-    options.seeds_X_BA = s.graph.generate->seeds_X_BA;
-    options.auto_seeds = s.graph.generate->auto_seeds;
-    options.seed = args->seed.value_or(s.verify.seed);
-    options.threads = args->threads.value_or(s.verify.threads);
+    graph::GenerationOptions options = verify::GenerationOptionsOf(s);
+    options.seed = args->seed.value_or(options.seed);
+    options.threads = args->threads.value_or(options.threads);
     ProgressBar bar;
     if (bar.enabled()) {
       options.progress = [&bar](int done, int total) {

@@ -27,9 +27,7 @@ namespace {
 
 struct GraphArgs {
   std::string in;
-  std::string a, b;
-  double scale_a = 1.0, scale_b = 1.0;
-  double tolerance = 0.0;
+  PartPairArgs parts;
   std::string dot, svg;
 };
 
@@ -146,33 +144,21 @@ void RegisterGraphCommand(CLI::App& app, CliContext& ctx) {
       "Read a contact state graph file (cfverify.graph/1), summarize it, validate it against "
       "parts A and B, and draw it (DOT, SVG)");
   cmd->add_option("--in", args->in, "Graph file (JSON, cfverify.graph/1)")->required();
-  CLI::Option* a = cmd->add_option("--a", args->a,
-                                   "Part A: mesh file (STL, OBJ, PLY, OFF) or box:SX,SY,SZ; "
-                                   "with --b, validates every node and arc");
-  CLI::Option* b = cmd->add_option("--b", args->b, "Part B: mesh file or box:SX,SY,SZ");
-  a->needs(b);
-  b->needs(a);
-  cmd->add_option("--scale-a", args->scale_a, "Scale applied to A's mesh (0.001 for mm)")->needs(a);
-  cmd->add_option("--scale-b", args->scale_b, "Scale applied to B's mesh")->needs(b);
-  cmd->add_option("--tolerance", args->tolerance,
-                  "Contact tolerance in metres; default 1e-4 x the smaller part's size")
-      ->needs(a);
+  AddPartPairOptions(*cmd, args->parts, /*required=*/false,
+                     "; with --b, validates every node and arc");
   cmd->add_option("--dot", args->dot, "Write the drawing as GraphViz DOT to this file");
   cmd->add_option("--svg", args->svg, "Render the drawing to SVG with GraphViz's dot");
   AddJsonFlag(*cmd, ctx);
   cmd->callback([args, &ctx] {
-    if (!(args->tolerance >= 0.0) || !std::isfinite(args->tolerance)) {
-      throw Error(ErrorCode::kInvalidArgument,
-                  StrCat("--tolerance must be a finite number >= 0, got ", args->tolerance));
-    }
     const graph::ContactStateGraph g = graph::LoadGraphFile(args->in);
     Summary s = Summarize(g);
 
-    if (!args->a.empty()) {
-      const contact::ContactGeometry a(LoadPartPolyhedron(args->a, args->scale_a, "--a"));
-      const contact::ContactGeometry b(LoadPartPolyhedron(args->b, args->scale_b, "--b"));
+    if (args->parts.given()) {
+      const contact::ContactGeometry a = args->parts.A();
+      const contact::ContactGeometry b = args->parts.B();
+      const double tolerance = args->parts.tolerance;
       graph::GraphValidationOptions options;
-      options.tolerance = args->tolerance;
+      options.tolerance = tolerance;
       graph::GraphValidationReport report;
       try {
         report = graph::ValidateGraph(g, a, b, options);
@@ -180,13 +166,13 @@ void RegisterGraphCommand(CLI::App& app, CliContext& ctx) {
         throw Error(e.code(), StrCat(args->in, ": ", e.what()));
       }
       s.validated = true;
-      s.tolerance = args->tolerance > 0.0 ? args->tolerance : contact::DefaultTolerance(a, b);
+      s.tolerance = tolerance > 0.0 ? tolerance : contact::DefaultTolerance(a, b);
       s.duplicate_cfs = report.duplicate_cfs;
       s.warnings = report.warnings;
       // Exact DOF, now that every configuration is known to give its CF.
       s.exact_dof = true;
       for (const auto& node : g.nodes) {
-        s.dof_by_id[node.id] = graph::DegreesOfFreedom(a, b, node.X_BA, args->tolerance);
+        s.dof_by_id[node.id] = graph::DegreesOfFreedom(a, b, node.X_BA, tolerance);
       }
     } else {
       for (const auto& [first, dup] : s.duplicate_cfs) {

@@ -54,26 +54,23 @@ struct VerifyArgs {
   bool resume = false;
 };
 
-verify::VerifyOptions Options(const scenario::VerifySpec& spec, const VerifyArgs& args) {
-  verify::VerifyOptions o;
-  o.mode = verify::ParseMode(args.mode.value_or(spec.mode));
-  o.start = args.start ? args.start : spec.start;
-  o.samples = args.samples.value_or(spec.samples);
-  o.seed = args.seed.value_or(spec.seed);
-  o.threads = args.threads.value_or(spec.threads);
-  if (o.threads < 0 || o.samples < 0) {
-    throw Error(ErrorCode::kInvalidArgument, "--threads and --samples must be >= 0");
-  }
-  return o;
+verify::VerifyOptions Options(scenario::VerifySpec spec, const VerifyArgs& args) {
+  if (args.mode) spec.mode = *args.mode;
+  if (args.start) spec.start = args.start;
+  spec.samples = args.samples.value_or(spec.samples);
+  spec.seed = args.seed.value_or(spec.seed);
+  spec.threads = args.threads.value_or(spec.threads);
+  return verify::VerifyOptionsOf(spec);
 }
 
 void AddCommonOptions(CLI::App& cmd, VerifyArgs& args) {
   cmd.add_option("scenario", args.scenario, "Scenario file (YAML, docs/scenario.md)")->required();
   cmd.add_option("--seed", args.seed, "Seed of every random choice (default: the scenario's)");
-  cmd.add_option("--threads", args.threads, "Threads, 0 = every core (default: the scenario's)");
+  AddThreadsOption(cmd, args.threads);
   cmd.add_option("--samples", args.samples,
                  "Further CF-compliant configurations tried per infeasible node (default: the "
-                 "scenario's)");
+                 "scenario's)")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--start", args.start, "Start node id (default: docs/verification.md)");
 }
 
@@ -97,19 +94,6 @@ std::string InputBytes(const scenario::Scenario& s) {
     bytes += StrCat(f.filename().string(), " ", c.size(), "\n", c);
   }
   return bytes;
-}
-
-// ".tmp-<pid>-<number>": a staging folder of verify::WriteResultDirectory.
-bool IsStagingName(std::string_view name) {
-  if (!name.starts_with(".tmp-")) return false;
-  name.remove_prefix(5);
-  const size_t dash = name.find('-');
-  auto digits = [](std::string_view s) {
-    return !s.empty() &&
-           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-  };
-  return dash != std::string_view::npos && digits(name.substr(0, dash)) &&
-         digits(name.substr(dash + 1));
 }
 
 // Holds an exclusive lock on the output folder for the whole run, so that two runs never
@@ -141,7 +125,7 @@ class OutputFolderLock {
     const std::string journal_tmp = StrCat(".", verify::kCheckpointFileName, ".tmp-");
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
       const std::string name = e.path().filename().string();
-      if ((e.is_directory(ec) && IsStagingName(name)) ||
+      if ((e.is_directory(ec) && verify::IsStagingFolderName(name)) ||
           (e.is_regular_file(ec) && name.starts_with(journal_tmp))) {
         fs::remove_all(e.path(), ec);
       }
@@ -160,10 +144,7 @@ nlohmann::json JointsJson(const Eigen::VectorXd& q) {
   return std::vector<double>(q.data(), q.data() + q.size());
 }
 
-}  // namespace
-
-void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
-  // ---- verify ----
+void RegisterVerify(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<VerifyArgs>();
   CLI::App* cmd = app.add_subcommand(
       "verify",
@@ -206,9 +187,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
     verify::AttachCheckpoint(options, *writer, restored);
 
     ProgressBar bar;
-    options.progress = [&bar](int nd, int nt, int ad, int at) {
-      bar.Update(nd + ad, nt + at, StrCat("nodes ", nd, "/", nt, ", arcs ", ad, "/", at));
-    };
+    options.progress = VerifyProgress(bar);
     const verify::VerifyResult result = verify::Verify(l.problem(), options);
     bar.Finish();
     if (args->resume) {
@@ -230,8 +209,9 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
       PrintJson(doc);
     }
   });
+}
 
-  // ---- relax ----
+void RegisterRelax(CLI::App& app, CliContext& ctx) {
   auto rargs = std::make_shared<VerifyArgs>();
   auto from = std::make_shared<int>(-1), to = std::make_shared<int>(-1);
   CLI::App* relax = app.add_subcommand(
@@ -278,7 +258,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
         {"from", r.from},
         {"to", r.to},
         {"status", verify::ArcStatusName(r.status)},
-        {"reason", r.reason},
+        {"reason", verify::ArcReasonName(r)},
         {"message", r.message},
         {"steps", r.steps},
         {"phase_steps", r.phase_steps},
@@ -290,7 +270,7 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
         {"trajectory", !rargs->out.empty() && !r.trajectory.empty() ? nlohmann::json(rargs->out)
                                                                     : nlohmann::json()}};
     log << "arc " << r.from << " -> " << r.to << ": " << verify::ArcStatusName(r.status);
-    if (!r.reason.empty()) log << " (" << r.reason << ")";
+    if (r.reason != verify::ArcReason::kNone) log << " (" << verify::ArcReasonName(r) << ")";
     log << ", steps " << r.phase_steps[0] << " / " << r.phase_steps[1] << " / " << r.phase_steps[2]
         << ", escapes " << r.escapes << "\n";
     if (!r.message.empty()) log << "  " << r.message << "\n";
@@ -303,6 +283,13 @@ void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
     // A motion that fails is an answer, not an error, but scripts can test for it.
     if (r.status != verify::ArcStatus::kFeasible) ctx.exit_code = 1;
   });
+}
+
+}  // namespace
+
+void RegisterVerifyCommands(CLI::App& app, CliContext& ctx) {
+  RegisterVerify(app, ctx);
+  RegisterRelax(app, ctx);
 }
 
 }  // namespace cfverify::cli

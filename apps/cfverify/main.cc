@@ -14,6 +14,11 @@ void AddJsonFlag(CLI::App& command, CliContext& ctx) {
   command.add_flag("--json", ctx.json, "Print one JSON document on stdout");
 }
 
+void AddThreadsOption(CLI::App& command, std::optional<int>& threads) {
+  command.add_option("--threads", threads, "Threads, 0 = every core (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+}
+
 void PrintJson(const nlohmann::json& doc) { std::cout << doc.dump(2) << std::endl; }
 
 namespace {

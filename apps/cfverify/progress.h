@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 namespace cfverify::cli {
@@ -43,5 +44,14 @@ class ProgressBar {
   bool shown_ = false;
   std::chrono::steady_clock::time_point last_;
 };
+
+// Verify's progress callback, drawn on `bar` ("nodes 3/7, arcs 2/9").
+inline std::function<void(int, int, int, int)> VerifyProgress(ProgressBar& bar) {
+  return [&bar](int nodes_done, int nodes_total, int arcs_done, int arcs_total) {
+    bar.Update(nodes_done + arcs_done, nodes_total + arcs_total,
+               "nodes " + std::to_string(nodes_done) + "/" + std::to_string(nodes_total) +
+                   ", arcs " + std::to_string(arcs_done) + "/" + std::to_string(arcs_total));
+  };
+}
 
 }  // namespace cfverify::cli

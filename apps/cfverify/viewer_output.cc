@@ -53,7 +53,8 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
         a.status == verify::ArcStatus::kFeasible     ? viewer::ViewerArcStatus::kFeasible
         : a.status == verify::ArcStatus::kInfeasible ? viewer::ViewerArcStatus::kInfeasible
                                                      : viewer::ViewerArcStatus::kUnchecked;
-    graph.arcs.push_back({a.from, a.to, status, reachable, a.reason, a.message});
+    graph.arcs.push_back(
+        {a.from, a.to, status, reachable, std::string(verify::ArcReasonName(a)), a.message});
     if (a.status != verify::ArcStatus::kFeasible) continue;
     viewer::ViewerMotion motion{a.from, a.to, {}};
     for (const control::TrajectoryPoint& p : a.trajectory) {

@@ -14,5 +14,9 @@ cfverify_add_test(cfverify_common_test
 
 # Replaces malloc to count allocations: only for the no-allocation test executables, as an
 # object library so that its malloc is always linked in (common/malloc_counter.h).
-add_library(cfverify_malloc_counter OBJECT malloc_counter.cc)
-target_include_directories(cfverify_malloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# With it, a self-test that the counter sees allocations in that executable.
+if(CFVERIFY_BUILD_TESTS)
+  add_library(cfverify_malloc_counter OBJECT malloc_counter.cc malloc_counter_selftest.cc)
+  target_include_directories(cfverify_malloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(cfverify_malloc_counter PRIVATE GTest::gtest)
+endif()

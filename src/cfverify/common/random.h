@@ -9,8 +9,12 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <string>
+#include <string_view>
 
 #include <Eigen/Core>
+
+#include "cfverify/common/hash.h"
 
 namespace cfverify {
 
@@ -21,6 +25,28 @@ inline std::uint64_t SplitMix64(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
   return x ^ (x >> 31);
+}
+
+// The seeds of the tasks' own random streams, derived from the run's seed and the task's
+// identity, so that a task draws the same numbers whatever thread or order it runs in. Two
+// forms, kept because every graph and verdict so far was drawn with them:
+// - MixSeed(seed, a, b): verification, a task named by integers (node id; from id, to id).
+// - StreamSeed(seed, what, x, y): generation, a task named by strings (a kind of task and the
+//   CFs or indices it is about); each string ends with a 0xff separator, so that ("ab", "c")
+//   and ("a", "bc") differ.
+inline std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0) {
+  return SplitMix64(SplitMix64(SplitMix64(seed) ^ a) ^ b);
+}
+
+inline std::uint64_t StreamSeed(std::uint64_t seed, std::string_view what, std::string_view x,
+                                std::string_view y = {}) {
+  const std::string seed_text = std::to_string(seed);
+  Fnv1aHash h;
+  for (const std::string_view part : {std::string_view(seed_text), what, x, y}) {
+    h.AddBytes(part);
+    h.AddByte(0xff);
+  }
+  return SplitMix64(h.value());
 }
 
 // Uniform in [0, 1) from the generator's top 53 bits.

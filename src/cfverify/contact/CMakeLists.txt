@@ -1,5 +1,6 @@
 cfverify_add_library(contact
-  SOURCES contact_types.cc contact_geometry.cc contact_detector.cc contact_json.cc neighbours.cc
+  SOURCES contact_types.cc contact_geometry.cc contact_detector.cc contact_touching.cc
+          contact_ecs.cc contact_penetration.cc contact_distance.cc contact_json.cc neighbours.cc
   PUBLIC_DEPS cfverify::geometry cfverify::common Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 cfverify_add_test(cfverify_contact_test

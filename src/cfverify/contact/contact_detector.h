@@ -103,6 +103,32 @@ inline bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const
   return false;
 }
 
+// True when the element pair (ea of A, eb of B) lies in the closure of principal contact `pc`:
+// ea in the closure of pc.a and eb in the closure of pc.b. The one closure rule of the
+// neighbour rules, the relaxation's kept ECs and the controller's spring roles.
+inline bool PairInClosure(const ContactGeometry& a, const ContactGeometry& b, ElementRef ea,
+                          ElementRef eb, const PrincipalContact& pc) {
+  return a.InClosure(ea, pc.a) && b.InClosure(eb, pc.b);
+}
+
+// True when the pair lies in the closure of at least one PC of `cf`.
+inline bool PairInClosure(const ContactGeometry& a, const ContactGeometry& b, ElementRef ea,
+                          ElementRef eb, const ContactFormation& cf) {
+  for (const PrincipalContact& pc : cf.pcs) {
+    if (PairInClosure(a, b, ea, eb, pc)) return true;
+  }
+  return false;
+}
+
+// The parallel-edge rule: two edges of lengths la and lb with unit directions ua and ub (in
+// one frame) are parallel when the sine of their angle, times the shorter length, is at most
+// the tolerance, i.e. the shorter edge's ends stray at most `tol` from parallel. Their contact
+// is then edge-edge-parallel (degenerate), not a crossing.
+inline bool EdgesParallel(const Eigen::Vector3d& ua, const Eigen::Vector3d& ub, double la,
+                          double lb, double tol) {
+  return ua.cross(ub).norm() * std::min(la, lb) <= tol;
+}
+
 struct ContactOptions {
   // Two elements closer than this are in contact (metres). A value <= 0 selects
   // DefaultTolerance(A, B).

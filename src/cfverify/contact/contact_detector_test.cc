@@ -1,13 +1,14 @@
 #include "cfverify/contact/contact_detector.h"
-#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/geometry/triangle_mesh.h"
 
 namespace cfverify::contact {
@@ -421,6 +422,60 @@ TEST(ContactDetector, WorkspaceReuseGivesIdenticalResults) {
   for (size_t i = 0; i < first.ecs.size(); ++i) {
     EXPECT_EQ(first.ecs[i].p_A_W, again.ecs[i].p_A_W);
   }
+}
+
+// ---- The shared rules: closure of a PC, parallel edges ----
+
+TEST(PairInClosure, FollowsTheBoundaryElementsOfBothElements) {
+  const ContactGeometry cube = Box(kSide, kSide, kSide);
+  const ContactGeometry table = Box(1.0, 1.0, 0.1);
+  const ElementRef bottom = FaceWithNormal(cube, -Vector3d::UnitZ());
+  const ElementRef top = FaceWithNormal(table, Vector3d::UnitZ());
+  const ElementRef cube_top = FaceWithNormal(cube, Vector3d::UnitZ());
+  const PrincipalContact pc{PcType::kFaceFace, bottom, top};
+  const auto& face = cube.poly().faces()[bottom.index];
+  const ElementRef edge{ElementKind::kEdge, face.loops[0].edges[0]};
+  const ElementRef vertex{ElementKind::kVertex, face.loops[0].vertices[0]};
+  const ElementRef top_vertex{ElementKind::kVertex,
+                              cube.poly().faces()[cube_top.index].loops[0].vertices[0]};
+  EXPECT_TRUE(PairInClosure(cube, table, bottom, top, pc));
+  EXPECT_TRUE(PairInClosure(cube, table, edge, top, pc));
+  EXPECT_TRUE(PairInClosure(cube, table, vertex, top, pc));
+  EXPECT_FALSE(PairInClosure(cube, table, top_vertex, top, pc));  // not on the bottom face
+  EXPECT_FALSE(PairInClosure(cube, table, cube_top, top, pc));
+  // B's side too: a vertex of B's face is in its closure, the face is not in the vertex's.
+  const ElementRef table_vertex{ElementKind::kVertex,
+                                table.poly().faces()[top.index].loops[0].vertices[0]};
+  EXPECT_TRUE(PairInClosure(cube, table, vertex, table_vertex, pc));
+  const PrincipalContact vv{PcType::kVertexVertex, vertex, table_vertex};
+  EXPECT_FALSE(PairInClosure(cube, table, vertex, top, vv));
+  // Against a CF: in the closure of any of its PCs.
+  ContactFormation cf;
+  cf.pcs = {vv, pc};
+  EXPECT_TRUE(PairInClosure(cube, table, edge, top, cf));
+  cf.pcs = {vv};
+  EXPECT_FALSE(PairInClosure(cube, table, edge, top, cf));
+}
+
+TEST(EdgesParallel, SineTimesTheShorterLengthAgainstTheTolerance) {
+  const double tol = 1e-5, la = 0.1, lb = 0.2;
+  const Vector3d ua = Vector3d::UnitX();
+  // Parallel while the shorter edge's far end strays at most tol: sin(angle) * 0.1 <= 1e-5.
+  const double limit = std::asin(tol / la);
+  for (const double angle : {0.0, 0.5 * limit, 0.99 * limit}) {
+    const Vector3d ub(std::cos(angle), std::sin(angle), 0.0);
+    EXPECT_TRUE(EdgesParallel(ua, ub, la, lb, tol)) << angle;
+    EXPECT_TRUE(EdgesParallel(ub, ua, lb, la, tol)) << angle;   // symmetric
+    EXPECT_TRUE(EdgesParallel(ua, -ub, la, lb, tol)) << angle;  // direction does not matter
+  }
+  for (const double angle : {1.01 * limit, 0.1, 0.5 * std::numbers::pi}) {
+    const Vector3d ub(std::cos(angle), 0.0, std::sin(angle));
+    EXPECT_FALSE(EdgesParallel(ua, ub, la, lb, tol)) << angle;
+  }
+  // The longer edge does not decide: the same angle with a shorter A is parallel again.
+  const Vector3d ub(std::cos(1.5 * limit), std::sin(1.5 * limit), 0.0);
+  EXPECT_FALSE(EdgesParallel(ua, ub, la, lb, tol));
+  EXPECT_TRUE(EdgesParallel(ua, ub, 0.5 * la, lb, tol));
 }
 
 }  // namespace

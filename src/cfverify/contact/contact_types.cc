@@ -13,21 +13,23 @@ struct PcTypeEntry {
   PcType type;
   std::string_view name;
   bool degenerate;
+  int constraints;  // PcConstraints()
 };
 
-// One row per type: the table the names, parsing and degeneracy read from.
+// One row per type: the table the names, parsing, degeneracy and constraint counts read from.
 constexpr PcTypeEntry kPcTypes[] = {
-    {PcType::kFaceFace, "face-face", false},
-    {PcType::kFaceEdge, "face-edge", false},
-    {PcType::kEdgeFace, "edge-face", false},
-    {PcType::kFaceVertex, "face-vertex", false},
-    {PcType::kVertexFace, "vertex-face", false},
-    {PcType::kEdgeEdgeCross, "edge-edge", false},
-    {PcType::kEdgeEdgeParallel, "edge-edge-parallel", true},
-    {PcType::kEdgeVertex, "edge-vertex", true},
-    {PcType::kVertexEdge, "vertex-edge", true},
-    {PcType::kVertexVertex, "vertex-vertex", true},
+    {PcType::kFaceFace, "face-face", false, 3},
+    {PcType::kFaceEdge, "face-edge", false, 2},
+    {PcType::kEdgeFace, "edge-face", false, 2},
+    {PcType::kFaceVertex, "face-vertex", false, 1},
+    {PcType::kVertexFace, "vertex-face", false, 1},
+    {PcType::kEdgeEdgeCross, "edge-edge", false, 1},
+    {PcType::kEdgeEdgeParallel, "edge-edge-parallel", true, 2},
+    {PcType::kEdgeVertex, "edge-vertex", true, 1},
+    {PcType::kVertexEdge, "vertex-edge", true, 1},
+    {PcType::kVertexVertex, "vertex-vertex", true, 1},
 };
+static_assert(std::size(kPcTypes) == static_cast<size_t>(PcType::kVertexVertex) + 1);
 
 }  // namespace
 
@@ -68,6 +70,8 @@ ElementRef ParseElementRef(std::string_view name) {
 std::string_view PcTypeName(PcType type) { return kPcTypes[static_cast<int>(type)].name; }
 
 bool IsDegenerate(PcType type) { return kPcTypes[static_cast<int>(type)].degenerate; }
+
+int PcConstraints(PcType type) { return kPcTypes[static_cast<int>(type)].constraints; }
 
 PcType ParsePcType(std::string_view name) {
   for (const PcTypeEntry& e : kPcTypes) {

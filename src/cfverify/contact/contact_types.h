@@ -44,6 +44,11 @@ enum class PcType : std::uint8_t {
 std::string_view PcTypeName(PcType type);
 PcType ParsePcType(std::string_view name);  // throws Error(kInvalidArgument)
 bool IsDegenerate(PcType type);
+// The independent constraints a PC of this type imposes on A's motion: 3 for face-face; 2 for
+// face-edge, edge-face and parallel edges (their contact is a segment); 1 for a point contact.
+// It is also the least number of ECs that hold the PC (a segment needs two end points, a
+// polygon three corners). A CF's nominal degrees of freedom are 6 minus their sum.
+int PcConstraints(PcType type);
 PcType PcTypeOf(ElementKind a, ElementKind b, bool parallel_edges);
 
 // A principal contact between element `a` of A and element `b` of B.

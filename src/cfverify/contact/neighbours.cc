@@ -9,11 +9,7 @@ std::string WhyNotLessConstrainedNeighbour(const ContactGeometry& a, const Conta
                                            const ContactFormation& to) {
   if (from == to) return StrCat("it is the same CF ", to.ToString());
   for (const PrincipalContact& pc : to.pcs) {
-    bool found = false;
-    for (const PrincipalContact& parent : from.pcs) {
-      found = found || (a.InClosure(pc.a, parent.a) && b.InClosure(pc.b, parent.b));
-    }
-    if (!found) {
+    if (!PairInClosure(a, b, pc.a, pc.b, from)) {
       ContactFormation one;
       one.pcs.push_back(pc);
       return StrCat("its PC ", one.ToString(), " is neither a PC of ", from.ToString(),

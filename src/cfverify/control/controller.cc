@@ -98,8 +98,15 @@ ControllerModel::ControllerModel(std::shared_ptr<const contact::ContactGeometry>
   Init(params);
 }
 
+ControllerModel ControllerModel::WithParams(const ControllerParams& params) const {
+  ControllerModel copy = *this;
+  copy.Init(params);
+  return copy;
+}
+
 void ControllerModel::Init(const ControllerParams& params) {
   if (!a_ || !b_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A and B are needed");
+  max_radius_ = 0.0;
   const auto& box = a_->poly().bounds_P();
   p_AC_ = box.center();
   for (int i = 0; i < 8; ++i) {
@@ -208,16 +215,9 @@ ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
 
 namespace {
 
-bool PairInClosure(const ControllerModel& m, ElementRef a, ElementRef b,
-                   const ContactFormation& cf) {
-  for (const PrincipalContact& pc : cf.pcs) {
-    if (m.a().InClosure(a, pc.a) && m.b().InClosure(b, pc.b)) return true;
-  }
-  return false;
-}
-
 bool Allowed(const ControllerModel& m, const MotionTask& task, ElementRef a, ElementRef b) {
-  return PairInClosure(m, a, b, task.constraining) || PairInClosure(m, a, b, task.allowed);
+  return contact::PairInClosure(m.a(), m.b(), a, b, task.constraining) ||
+         contact::PairInClosure(m.a(), m.b(), a, b, task.allowed);
 }
 
 double MaxGoalDistance(const ControllerModel& m, const MotionTask& task, const Pose& X_WA) {
@@ -228,10 +228,10 @@ double MaxGoalDistance(const ControllerModel& m, const MotionTask& task, const P
   return d;
 }
 
-// The relaxation configuration's ECs: every required EC present, and the CF still target_cf.
-bool RequiredEcsPresent(const ControllerWorkspace& ws, const MotionTask& task) {
-  if (task.check_cf && !(ws.contacts.cf == task.target_cf)) return false;
-  for (const EcKey& key : task.required_ecs) {
+// The relaxation configuration's ECs: every required EC present, and the CF still end.cf.
+bool RequiredEcsPresent(const ControllerWorkspace& ws, const RelaxationConfigurationReached& end) {
+  if (end.cf && !(ws.contacts.cf == *end.cf)) return false;
+  for (const EcKey& key : end.required_ecs) {
     bool found = false;
     for (const ElementaryContact& ec : ws.contacts.ecs) {
       if (ec.type == key.type && ec.a == key.a && ec.b == key.b) {
@@ -247,25 +247,24 @@ bool RequiredEcsPresent(const ControllerWorkspace& ws, const MotionTask& task) {
 bool EndReached(const ControllerModel& m, const ControllerWorkspace& ws, const MotionTask& task,
                 const Pose& X_WA) {
   const auto& P = m.params();
-  switch (task.end) {
-    case MotionEnd::kGoalReached:
-      if (task.check_cf && !(ws.contacts.cf == task.target_cf)) return false;
-      return MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
-    case MotionEnd::kRelaxationConfiguration:
-      // Here, or where the attractor comes to rest (RunMotion's stall test).
-      return RequiredEcsPresent(ws, task) && MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
-    case MotionEnd::kCfReached: {
-      if (!(ws.contacts.cf == task.target_cf)) return false;
-      Vector3d pa, pb, n;
-      double x;
-      for (const TrackedEc& t : task.relaxation) {
-        t.Evaluate(X_WA, m.X_WB(), &pa, &pb, &n, &x);
-        if (x < P.break_distance) return false;
-      }
-      return true;
-    }
+  if (const auto* goal = std::get_if<GoalReached>(&task.end)) {
+    if (goal->cf && !(ws.contacts.cf == *goal->cf)) return false;
+    return MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
   }
-  return false;
+  if (const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end)) {
+    // Here, or where the attractor comes to rest (RunMotion's stall test).
+    return RequiredEcsPresent(ws, *relaxation) &&
+           MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
+  }
+  const CfReached& reached = std::get<CfReached>(task.end);
+  if (!(ws.contacts.cf == reached.cf)) return false;
+  Vector3d pa, pb, n;
+  double x;
+  for (const TrackedEc& t : task.relaxation) {
+    t.Evaluate(X_WA, m.X_WB(), &pa, &pb, &n, &x);
+    if (x < P.break_distance) return false;
+  }
+  return true;
 }
 
 // J (and X_WC) at q, computed once per joint vector.
@@ -298,9 +297,13 @@ StepOutcome Fail(StepOutcome out, MotionStatus reason) {
 
 }  // namespace
 
-bool InClosure(const ControllerModel& model, ElementRef a, ElementRef b,
-               const PrincipalContact& pc) {
-  return model.a().InClosure(a, pc.a) && model.b().InClosure(b, pc.b);
+double ScaledJacobianSigmaMin(const robot::Jacobian6Xd& J, double arm_length,
+                              robot::Jacobian6Xd* Js, Matrix6d* JsJst) {
+  *Js = J;
+  Js->topRows<3>() *= 1.0 / arm_length;
+  *JsJst = Js->lazyProduct(Js->transpose());
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(*JsJst, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, eigen.eigenvalues()[0]));
 }
 
 void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
@@ -317,9 +320,9 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
     throw Error(ErrorCode::kInvalidArgument,
                 "MotionTask.q_goal / MotionState.q: expected none for a free A");
   }
-  if (task.end == MotionEnd::kGoalReached && task.goal_points.empty()) {
+  if (std::holds_alternative<GoalReached>(task.end) && task.goal_points.empty()) {
     throw Error(ErrorCode::kInvalidArgument,
-                "MotionTask: expected goal points for the end condition kGoalReached");
+                "MotionTask: expected goal points for the end condition GoalReached");
   }
   if (!state.twist.allFinite()) {
     throw Error(ErrorCode::kInvalidArgument, "MotionState.twist: expected finite values");
@@ -351,11 +354,8 @@ void RobotTerms(const ControllerModel& m, ControllerWorkspace& ws, const VectorX
                 double* sigma_min, Matrix6d* Minv) {
   const ControllerParams& P = m.params();
   EnsureJacobian(m, ws, q);
-  ws.Js = ws.J;
-  ws.Js.topRows<3>() *= 1.0 / P.arm_length;
-  Matrix6d JJt = ws.Js.lazyProduct(ws.Js.transpose());
-  ws.eigen.compute(JJt, Eigen::EigenvaluesOnly);
-  *sigma_min = std::sqrt(std::max(0.0, ws.eigen.eigenvalues()[0]));
+  Matrix6d JJt;
+  *sigma_min = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, &JJt);
   // lambda grows from 0 at dls_threshold to dls_max_damping at a singular value of 0.
   double lambda2 = 0.0;
   if (*sigma_min < P.dls_threshold) {
@@ -365,6 +365,60 @@ void RobotTerms(const ControllerModel& m, ControllerWorkspace& ws, const VectorX
   JJt.diagonal().array() += lambda2;
   ws.dls.compute(JJt);
   *Minv = ws.dls.solve(Matrix6d::Identity());
+}
+
+// The torsion springs at the joints of a held A: away from near limits (into w, K) and, when
+// the attractor is on, toward the task's goal joint values (into w_goal, K_goal). A joint torque
+// vector tau acts on A as the wrench J+^T tau = S Minv Js tau, and joint stiffnesses K_q as
+// J+^T K_q J+ = S Minv (Js K_q Js^T) Minv S. Returns whether a joint-limit spring acted.
+bool AddJointSprings(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                     const MotionState& state, const Matrix6d& Minv, bool attract, Vector6d* w,
+                     Matrix6d* K, Vector6d* w_goal, Matrix6d* K_goal) {
+  const ControllerParams& P = m.params();
+  bool limit_active = false;
+  const int n = m.robot().num_joints();
+  const double inv_arm = 1.0 / P.arm_length;
+  const VectorXd& q = state.q;
+  const auto& lo = m.robot().lower_limits();
+  const auto& hi = m.robot().upper_limits();
+  ws.tau.setZero();
+  ws.k_tau.setZero();
+  for (int i = 0; i < n; ++i) {
+    const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];
+    if (d_lo < P.joint_limit_margin) {
+      ws.tau[i] += P.joint_limit_stiffness * (P.joint_limit_margin - d_lo);
+      ws.k_tau[i] += P.joint_limit_stiffness;
+      limit_active = true;
+    }
+    if (d_hi < P.joint_limit_margin) {
+      ws.tau[i] -= P.joint_limit_stiffness * (P.joint_limit_margin - d_hi);
+      ws.k_tau[i] += P.joint_limit_stiffness;
+      limit_active = true;
+    }
+  }
+  auto add_joint_springs = [&](Vector6d* wr, Matrix6d* Kr) {
+    const Vector6d js_tau = ws.Js * ws.tau;
+    Vector6d wq = Minv * js_tau;
+    wq.head<3>() *= inv_arm;
+    *wr += wq;
+    Matrix6d B = Matrix6d::Zero();
+    for (int i = 0; i < n; ++i) {
+      if (ws.k_tau[i] != 0.0) {
+        B.noalias() += ws.k_tau[i] * ws.Js.col(i) * ws.Js.col(i).transpose();
+      }
+    }
+    Matrix6d Kq = Minv * B * Minv;
+    Kq.topRows<3>() *= inv_arm;
+    Kq.leftCols<3>() *= inv_arm;
+    *Kr += Kq;
+  };
+  if (limit_active) add_joint_springs(w, K);
+  if (attract && task.q_goal.size() == n) {
+    ws.tau = P.joint_goal_stiffness * (task.q_goal - q);
+    ws.k_tau.setConstant(P.joint_goal_stiffness);
+    add_joint_springs(w_goal, K_goal);
+  }
+  return limit_active;
 }
 
 // Builds the springs of the state (ws.contacts must hold its contact query) and sums their
@@ -380,7 +434,7 @@ bool BuildWrench(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   auto role = [&](SpringRole r) -> const RoleSpec& { return roles[static_cast<int>(r)]; };
   ws.springs.clear();
   for (const ElementaryContact& ec : cr.ecs) {
-    if (PairInClosure(m, ec.a, ec.b, task.constraining)) {
+    if (contact::PairInClosure(m.a(), m.b(), ec.a, ec.b, task.constraining)) {
       ws.springs.push_back(MakeSpring(role(SpringRole::kConstraining), SpringRole::kConstraining,
                                       ec.p_A_W, ec.p_B_W, ec.nhat_BA_W));
     }
@@ -421,54 +475,8 @@ bool BuildWrench(const ControllerModel& m, ControllerWorkspace& ws, const Motion
       AccumulateSpring(ws.springs.back(), p_WC, &w_goal, &K_goal);
     }
   }
-  bool limit_active = false;
-  if (m.held()) {
-    // Torsion springs at the joints: away from near limits, toward goal values. A joint torque
-    // vector tau acts on A as the wrench J+^T tau = S Minv Js tau, and joint stiffnesses K_q as
-    // J+^T K_q J+ = S Minv (Js K_q Js^T) Minv S.
-    const int n = m.robot().num_joints();
-    const double inv_arm = 1.0 / P.arm_length;
-    const VectorXd& q = state.q;
-    const auto& lo = m.robot().lower_limits();
-    const auto& hi = m.robot().upper_limits();
-    ws.tau.setZero();
-    ws.k_tau.setZero();
-    for (int i = 0; i < n; ++i) {
-      const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];
-      if (d_lo < P.joint_limit_margin) {
-        ws.tau[i] += P.joint_limit_stiffness * (P.joint_limit_margin - d_lo);
-        ws.k_tau[i] += P.joint_limit_stiffness;
-        limit_active = true;
-      }
-      if (d_hi < P.joint_limit_margin) {
-        ws.tau[i] -= P.joint_limit_stiffness * (P.joint_limit_margin - d_hi);
-        ws.k_tau[i] += P.joint_limit_stiffness;
-        limit_active = true;
-      }
-    }
-    auto add_joint_springs = [&](Vector6d* wr, Matrix6d* Kr) {
-      const Vector6d js_tau = ws.Js * ws.tau;
-      Vector6d wq = Minv * js_tau;
-      wq.head<3>() *= inv_arm;
-      *wr += wq;
-      Matrix6d B = Matrix6d::Zero();
-      for (int i = 0; i < n; ++i) {
-        if (ws.k_tau[i] != 0.0) {
-          B.noalias() += ws.k_tau[i] * ws.Js.col(i) * ws.Js.col(i).transpose();
-        }
-      }
-      Matrix6d Kq = Minv * B * Minv;
-      Kq.topRows<3>() *= inv_arm;
-      Kq.leftCols<3>() *= inv_arm;
-      *Kr += Kq;
-    };
-    if (limit_active) add_joint_springs(&w, &K);
-    if (attract && task.q_goal.size() == n) {
-      ws.tau = P.joint_goal_stiffness * (task.q_goal - q);
-      ws.k_tau.setConstant(P.joint_goal_stiffness);
-      add_joint_springs(&w_goal, &K_goal);
-    }
-  }
+  const bool limit_active =
+      m.held() && AddJointSprings(m, ws, task, state, Minv, attract, &w, &K, &w_goal, &K_goal);
   const double f_goal = w_goal.head<3>().norm(), t_goal = w_goal.tail<3>().norm();
   double scale = 1.0;
   if (f_goal > P.goal_force) scale = P.goal_force / f_goal;
@@ -496,30 +504,31 @@ void EvaluateSprings(const ControllerModel& m, ControllerWorkspace& ws, const Mo
   BuildWrench(m, ws, task, command, state, Minv);
 }
 
-StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
-                 const StepCommand& command, MotionState& state) {
-  const ControllerParams& P = m.params();
-  StepOutcome out;
-  const bool held = m.held();
-  Matrix6d Minv = Matrix6d::Zero();
+namespace {
 
-  // 1. Checks of the state. Robot first: the contact query is the most expensive part.
-  if (held) {
+// Step 1: the checks of the state, robot first (the contact query is the most expensive
+// part): joint limits, singularity, link collisions, then penetration, unwanted and lost
+// contacts. Fills out's details, ws.contacts and (held A) Minv; returns the failure, if any.
+std::optional<MotionStatus> CheckState(const ControllerModel& m, ControllerWorkspace& ws,
+                                       const MotionTask& task, const MotionState& state,
+                                       StepOutcome& out, Matrix6d* Minv) {
+  const ControllerParams& P = m.params();
+  if (m.held()) {
     const VectorXd& q = state.q;
     const auto& lo = m.robot().lower_limits();
     const auto& hi = m.robot().upper_limits();
     for (int i = 0; i < m.robot().num_joints(); ++i) {
       if (q[i] < lo[i] || q[i] > hi[i]) {
         out.joint = i;
-        return Fail(out, MotionStatus::kJointLimit);
+        return MotionStatus::kJointLimit;
       }
     }
-    RobotTerms(m, ws, q, &out.sigma_min, &Minv);
-    if (out.sigma_min < P.singular_value_min) return Fail(out, MotionStatus::kSingularity);
+    RobotTerms(m, ws, q, &out.sigma_min, Minv);
+    if (out.sigma_min < P.singular_value_min) return MotionStatus::kSingularity;
     if (P.check_link_collisions) {
       if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, q)) {
         out.collision = *hit;
-        return Fail(out, MotionStatus::kLinkCollision);
+        return MotionStatus::kLinkCollision;
       }
     }
   }
@@ -528,55 +537,41 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   const contact::ContactResult& cr = ws.contacts;
   if (cr.penetrating) {
     out.depth = cr.depth;
-    return Fail(out, MotionStatus::kPenetration);
+    return MotionStatus::kPenetration;
   }
   for (const PrincipalContact& pc : cr.cf.pcs) {
     if (!Allowed(m, task, pc.a, pc.b)) {
       out.pc = pc;
-      return Fail(out, MotionStatus::kUnwantedContact);
+      return MotionStatus::kUnwantedContact;
     }
   }
   for (const PrincipalContact& pc : task.constraining.pcs) {
     bool kept = false;
     for (const ElementaryContact& ec : cr.ecs) {
-      if (InClosure(m, ec.a, ec.b, pc)) {
+      if (contact::PairInClosure(m.a(), m.b(), ec.a, ec.b, pc)) {
         kept = true;
         break;
       }
     }
     if (!kept) {
       out.pc = pc;
-      return Fail(out, MotionStatus::kLostContact);
+      return MotionStatus::kLostContact;
     }
   }
 
-  // 2. The end condition.
-  if (EndReached(m, ws, task, state.X_WA)) {
-    out.status = StepStatus::kDone;
-    return out;
-  }
+  return std::nullopt;
+}
 
-  // 3. Springs, wrench and stiffness.
-  out.limit_spring_active = BuildWrench(m, ws, task, command, state, Minv);
-
-  // 4. Linearly implicit Euler: (M + h D + h^2 K) t+ = M t + h w.
+// Step 5: moves A by the twist t_next, by at most max_step for any of its points:
+// |v_C| + |w| max_radius bounds the speed of every point of A. A held A moves through its joints.
+void MoveA(const ControllerModel& m, ControllerWorkspace& ws, const Matrix6d& Minv, Vector6d t_next,
+           MotionState& state, StepOutcome& out) {
+  const ControllerParams& P = m.params();
   const double h = P.time_step;
-  const double inertia = P.mass * P.radius_of_gyration * P.radius_of_gyration;
-  Vector6d mdiag, ddiag;
-  mdiag << P.mass, P.mass, P.mass, inertia, inertia, inertia;
-  ddiag << P.linear_damping, P.linear_damping, P.linear_damping, P.angular_damping,
-      P.angular_damping, P.angular_damping;
-  Matrix6d A = h * h * ws.stiffness;
-  A.diagonal() += mdiag + h * ddiag;
-  ws.dynamics.compute(A);
-  Vector6d t_next = ws.dynamics.solve(mdiag.cwiseProduct(state.twist) + h * ws.wrench);
-
-  // 5. Move A, by at most max_step for any of its points: |v_C| + |w| max_radius bounds the
-  // speed of every point of A.
   auto largest_step = [&](const Vector6d& t) {
     return h * (t.head<3>().norm() + t.tail<3>().norm() * m.max_radius());
   };
-  if (held) {
+  if (m.held()) {
     // qdot = J+ t = Js^T Minv S t; the realised twist is J qdot.
     Vector6d st = t_next;
     st.head<3>() *= 1.0 / P.arm_length;
@@ -606,6 +601,44 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
     state.X_WA.linear() = R.toRotationMatrix();
     state.X_WA.translation() = p_WC + h * t_next.head<3>() - state.X_WA.linear() * m.p_AC();
   }
+}
+
+}  // namespace
+
+StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
+                 const StepCommand& command, MotionState& state) {
+  const ControllerParams& P = m.params();
+  StepOutcome out;
+  Matrix6d Minv = Matrix6d::Zero();
+
+  // 1. Checks of the state.
+  if (const std::optional<MotionStatus> failure = CheckState(m, ws, task, state, out, &Minv)) {
+    return Fail(out, *failure);
+  }
+
+  // 2. The end condition.
+  if (EndReached(m, ws, task, state.X_WA)) {
+    out.status = StepStatus::kDone;
+    return out;
+  }
+
+  // 3. Springs, wrench and stiffness.
+  out.limit_spring_active = BuildWrench(m, ws, task, command, state, Minv);
+
+  // 4. Linearly implicit Euler: (M + h D + h^2 K) t+ = M t + h w.
+  const double h = P.time_step;
+  const double inertia = P.mass * P.radius_of_gyration * P.radius_of_gyration;
+  Vector6d mdiag, ddiag;
+  mdiag << P.mass, P.mass, P.mass, inertia, inertia, inertia;
+  ddiag << P.linear_damping, P.linear_damping, P.linear_damping, P.angular_damping,
+      P.angular_damping, P.angular_damping;
+  Matrix6d A = h * h * ws.stiffness;
+  A.diagonal() += mdiag + h * ddiag;
+  ws.dynamics.compute(A);
+  Vector6d t_next = ws.dynamics.solve(mdiag.cwiseProduct(state.twist) + h * ws.wrench);
+
+  // 5. Move A.
+  MoveA(m, ws, Minv, t_next, state, out);
   return out;
 }
 
@@ -678,6 +711,21 @@ std::string FailureMessage(const ControllerModel& m, const MotionTask& task,
     default:
       return std::string(MotionStatusName(o.reason));
   }
+}
+
+// Why a held A that came to rest against a joint-limit spring failed: the joint nearest its
+// limit, where it is and how far from the limit.
+std::string StalledAtJointLimit(const ControllerModel& m, const MotionState& state, int escapes) {
+  int joint = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m.robot().num_joints(); ++i) {
+    const double d = std::min(state.q[i] - m.robot().lower_limits()[i],
+                              m.robot().upper_limits()[i] - state.q[i]);
+    if (d < nearest) nearest = d, joint = i;
+  }
+  return StrCat("stalled against the limit of joint ", joint + 1, " (",
+                m.robot().joints()[joint].name, ") at ", state.q[joint], ", ", nearest,
+                " from its limit, after ", escapes, " escape attempts");
 }
 
 }  // namespace
@@ -755,8 +803,8 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     if (moved >= stall_distance) continue;
     // At rest. A relaxation configuration may be a resting place short of the goal points
     // (the CF does not let them meet): it only needs CF_j's ECs.
-    if (task.end == MotionEnd::kRelaxationConfiguration && escape == Escape::kNone &&
-        RequiredEcsPresent(ws, task)) {
+    const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end);
+    if (relaxation && escape == Escape::kNone && RequiredEcsPresent(ws, *relaxation)) {
       return finish(MotionStatus::kSuccess, "");
     }
     // A local minimum: A stopped short of its goal.
@@ -768,17 +816,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
       continue;
     }
     if (o.limit_spring_active) {
-      int joint = 0;
-      double nearest = std::numeric_limits<double>::infinity();
-      for (int i = 0; i < m.robot().num_joints(); ++i) {
-        const double d = std::min(state.q[i] - m.robot().lower_limits()[i],
-                                  m.robot().upper_limits()[i] - state.q[i]);
-        if (d < nearest) nearest = d, joint = i;
-      }
-      return finish(MotionStatus::kJointLimit,
-                    StrCat("stalled against the limit of joint ", joint + 1, " (",
-                           m.robot().joints()[joint].name, ") at ", state.q[joint], ", ", nearest,
-                           " from its limit, after ", result.escapes, " escape attempts"));
+      return finish(MotionStatus::kJointLimit, StalledAtJointLimit(m, state, result.escapes));
     }
     return finish(MotionStatus::kLocalMinimum,
                   StrCat("A stopped ", MaxGoalDistance(m, task, state.X_WA),

@@ -22,6 +22,7 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -84,6 +85,10 @@ class ControllerModel {
   ControllerModel(std::shared_ptr<const contact::ContactGeometry> a,
                   std::shared_ptr<const contact::ContactGeometry> b, const Pose& X_WB,
                   HeldSetup held, const ControllerParams& params = {});
+
+  // The same parts, placement and held setup (shared, not copied) with other parameters,
+  // resolved as the constructors resolve them. Throws Error(kInvalidArgument) on invalid ones.
+  ControllerModel WithParams(const ControllerParams& params) const;
 
   bool held() const { return held_.has_value(); }
   const ControllerParams& params() const { return params_; }  // resolved: no 0 left
@@ -155,14 +160,23 @@ struct EcKey {
   friend bool operator==(const EcKey&, const EcKey&) = default;
 };
 
-// When a motion succeeds.
-enum class MotionEnd : std::uint8_t {
-  kGoalReached,  // every goal point within goal_tolerance (and the CF is target_cf if checked)
-  // Every required EC present, the CF is target_cf (if checked), and the goal points within
-  // goal_tolerance or A at rest (the CF may not let them meet).
-  kRelaxationConfiguration,
-  kCfReached,  // the CF is target_cf and every relaxation EC is beyond break_distance
+// When a motion succeeds (MotionTask::end): one of three end conditions, each with what it
+// needs and nothing else.
+// Every goal point within goal_tolerance, and the CF is `cf` when one is given.
+struct GoalReached {
+  std::optional<contact::ContactFormation> cf;
 };
+// A relaxation configuration: every required EC present, the CF is `cf` when one is given, and
+// the goal points within goal_tolerance or A at rest (the CF may not let them meet).
+struct RelaxationConfigurationReached {
+  std::vector<EcKey> required_ecs;
+  std::optional<contact::ContactFormation> cf;
+};
+// The CF is `cf` and every relaxation EC is beyond break_distance.
+struct CfReached {
+  contact::ContactFormation cf;
+};
+using MotionEnd = std::variant<GoalReached, RelaxationConfigurationReached, CfReached>;
 
 // What one motion does (built by the relaxation code or by hand). Roles of the ECs found each
 // step: an EC whose elements lie in the closure of a constraining PC (its elements or their
@@ -174,16 +188,13 @@ struct MotionTask {
   contact::ContactFormation constraining;  // PCs to keep; losing one fails the motion
   contact::ContactFormation allowed;       // further PCs that may be in contact
   std::vector<TrackedEc> relaxation;       // ECs to break (push-only springs)
-  std::vector<GoalPoint> goal_points;      // goal attractor (and the kGoalReached test)
+  std::vector<GoalPoint> goal_points;      // goal attractor (and the GoalReached test)
   bool goal_point_springs = true;          // false: goal points only test the end
   Eigen::VectorXd q_goal;                  // held A: goal torsion springs (empty: none)
   bool avoid_unintended = true;            // unintended springs
-  MotionEnd end = MotionEnd::kGoalReached;
-  bool check_cf = false;  // kGoalReached: also require cf == target_cf
-  contact::ContactFormation target_cf;
-  std::vector<EcKey> required_ecs;  // kRelaxationConfiguration
-  int max_steps = 0;                // 0: params().max_steps
-  bool escapes = true;              // escape local minima (paper, section VI)
+  MotionEnd end = GoalReached{};
+  int max_steps = 0;    // 0: params().max_steps
+  bool escapes = true;  // escape local minima (paper, section VI)
 };
 
 // The evolving state of A.
@@ -241,7 +252,6 @@ class ControllerWorkspace {
   bool J_valid = false;
   Pose X_WC_J = Pose::Identity();
   Eigen::VectorXd tau, k_tau, qdot;
-  Eigen::SelfAdjointEigenSolver<Matrix6d> eigen;
   Eigen::LDLT<Matrix6d> dls;
   Eigen::LDLT<Matrix6d> dynamics;
 };
@@ -297,6 +307,13 @@ MotionResult RunMotion(const ControllerModel& model, ControllerWorkspace& ws,
                        const MotionTask& task, MotionState& state, std::mt19937_64& rng,
                        std::vector<TrajectoryPoint>* trajectory = nullptr);
 
+// The smallest singular value of the scaled Jacobian Js = diag(I3 / arm_length, I3) J of A's
+// reference frame (docs/control.md): the square root of the smallest eigenvalue of Js Js^T.
+// Writes Js (no allocation once it has J's size) and Js Js^T. The controller's step and the
+// node check both call it, so that they agree on what is singular.
+double ScaledJacobianSigmaMin(const robot::Jacobian6Xd& J, double arm_length,
+                              robot::Jacobian6Xd* Js, Matrix6d* JsJst);
+
 // ---- Helpers for building tasks ----
 
 // The goal ECs of a goal configuration: DetectContacts at X_WA_goal (contact tolerance), each
@@ -306,9 +323,5 @@ std::vector<GoalPoint> GoalEcPoints(const ControllerModel& model, const Pose& X_
 
 // The corners of A's bounding box at X_WA_goal: a goal that fixes A's whole pose.
 std::vector<GoalPoint> PoseGoalPoints(const ControllerModel& model, const Pose& X_WA_goal);
-
-// True when the elements of (a, b) lie in the closure of the elements of `pc` (docs/control.md).
-bool InClosure(const ControllerModel& model, contact::ElementRef a, contact::ElementRef b,
-               const contact::PrincipalContact& pc);
 
 }  // namespace cfverify::control

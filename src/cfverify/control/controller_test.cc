@@ -3,11 +3,16 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/SVD>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "cfverify/common/error.h"
+#include "cfverify/control/test_cases.h"
 #include "cfverify/control/test_util.h"
+#include "cfverify/robot/kinematics.h"
+#include "cfverify/robot/test_util.h"
 
 namespace cfverify::control {
 namespace {
@@ -109,7 +114,7 @@ TEST_F(FreeCubeOnTable, StepBudgetIsReported) {
 }
 
 TEST_F(FreeCubeOnTable, RejectsTasksThatDoNotFit) {
-  MotionTask task;  // kGoalReached without goal points
+  MotionTask task;  // GoalReached without goal points
   MotionState state;
   state.X_WA = At({0.0, 0.0, 0.1});
   ControllerWorkspace ws(model_);
@@ -209,6 +214,52 @@ TEST_F(PostTrap, SameSeedGivesTheSameMotionBitForBit) {
   for (size_t i = 0; !differs && i < a.size(); ++i)
     differs = !(a[i].X_WA.matrix() == c[i].X_WA.matrix());
   EXPECT_TRUE(differs);
+}
+
+// ---- Models with other parameters; the singular value both checks use ----
+
+TEST(ControllerModelWithParams, SharesThePartsAndResolvesTheNewParameters) {
+  const testing::Scene scene = testing::HeldTable();
+  const ControllerModel m = testing::Held(scene);
+  ControllerParams p = m.params();
+  p.max_step_fraction = 2.0 * m.params().max_step_fraction;
+  p.linear_damping = 0.0;  // 0: scaled again, to the new largest step
+  const ControllerModel other = m.WithParams(p);
+  EXPECT_EQ(&other.a(), &m.a());
+  EXPECT_EQ(&other.b(), &m.b());
+  EXPECT_TRUE(other.held());
+  EXPECT_EQ(&other.robot(), &m.robot());
+  EXPECT_DOUBLE_EQ(other.max_step(), 2.0 * m.max_step());
+  EXPECT_GT(other.params().linear_damping, 0.0);
+  EXPECT_NE(other.params().linear_damping, m.params().linear_damping);
+  EXPECT_EQ(other.max_radius(), m.max_radius());
+  // The same parameters give the same resolved model.
+  const ControllerModel same = m.WithParams(m.params());
+  EXPECT_EQ(same.max_step(), m.max_step());
+  EXPECT_EQ(same.params().linear_damping, m.params().linear_damping);
+  p.contact_tolerance = -1.0;
+  EXPECT_THROW(m.WithParams(p), Error);
+}
+
+TEST(ScaledJacobianSigmaMin, IsTheSmallestSingularValueOfTheScaledJacobian) {
+  const robot::RobotModel& robot = robot::testing::Kuka361();
+  robot::RobotWorkspace ws(robot);
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = robot::testing::RandomJointVector(robot, rng, 0.05);
+    robot::Jacobian6Xd J(6, robot.num_joints()), Js;
+    robot::ComputeJacobian(robot, ws, q, Pose::Identity(), &J);
+    const double arm_length = 0.5 + 0.1 * trial;
+    Matrix6d JsJst;
+    const double sigma = ScaledJacobianSigmaMin(J, arm_length, &Js, &JsJst);
+    // Independently: the SVD of diag(I3 / arm_length, I3) J.
+    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(6, 6);
+    S.topLeftCorner<3, 3>() /= arm_length;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(S * J);
+    EXPECT_NEAR(sigma, svd.singularValues().minCoeff(), 1e-9) << trial;
+    EXPECT_TRUE(Js.isApprox(S * J, 1e-14)) << trial;
+    EXPECT_TRUE(JsJst.isApprox(Js * Js.transpose(), 1e-12)) << trial;
+  }
 }
 
 }  // namespace

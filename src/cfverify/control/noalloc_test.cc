@@ -24,15 +24,6 @@ namespace {
 
 using ::cfverify::testing::CountAllocations;
 
-std::vector<double>* g_escape = nullptr;  // keeps the compiler from eliding the allocation
-
-TEST(NoAllocation, CounterSeesAllocations) {
-  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
-  const long n = CountAllocations([] { g_escape = new std::vector<double>(100); });
-  delete g_escape;
-  EXPECT_GE(n, 2);
-}
-
 // Runs `steps` steps of `task` from `state` (restarting from the start when the motion ends),
 // counting allocations after a BeginMotion. Returns the number of steps that moved A.
 int CountSteps(const ControllerModel& m, const MotionTask& task, const MotionState& start,

@@ -1,5 +1,8 @@
 #include "cfverify/control/relaxation.h"
 
+#include <optional>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
@@ -35,6 +38,79 @@ RelaxationResult& Fail(RelaxationResult& r, int phase, MotionStatus status, std:
   return r;
 }
 
+// Why the start (state, with ws.contacts its contact query) cannot begin the relaxation: beyond
+// the joint limits, in collision, or not CF_i-compliant; nothing when it can.
+std::optional<std::string> WhyInvalidStart(const ControllerModel& m, ControllerWorkspace& ws,
+                                           const MotionState& state, const ContactFormation& from) {
+  if (m.held()) {
+    if (!m.robot().IsWithinLimits(state.q)) {
+      return "the start joint vector is beyond the joint limits";
+    }
+    if (m.params().check_link_collisions) {
+      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q)) {
+        return StrCat("the start collides: '", hit->first_name, "' with '", hit->second_name, "'");
+      }
+    }
+  }
+  if (ws.contacts.penetrating || !(ws.contacts.cf == from)) {
+    return StrCat("the start is not CF_i-compliant: expected ", from.ToString(), ", found ",
+                  ws.contacts.cf.ToString(), ws.contacts.penetrating ? " (penetrating)" : "");
+  }
+  return std::nullopt;
+}
+
+// Phase 1: a CF_i-compliant motion to a relaxation configuration holding CF_j's ECs (the goal
+// configuration's ECs, `goal_ecs` and their keys).
+MotionTask Phase1Task(const RelaxationRequest& req, const std::vector<GoalPoint>& goal_ecs,
+                      const std::vector<EcKey>& goal_keys) {
+  MotionTask t1;
+  t1.phase = 1;
+  t1.constraining = req.from;
+  t1.goal_points = goal_ecs;
+  t1.end = RelaxationConfigurationReached{goal_keys, req.from};
+  return t1;
+}
+
+// Phase 2: the instantaneous relaxation from X_WA. Every EC there outside the closure of CF_j's
+// PCs is broken; the others are kept by CF_j's constraining springs.
+MotionTask Phase2Task(const ControllerModel& m, const RelaxationRequest& req, const Pose& X_WA) {
+  const ControllerParams& P = m.params();
+  MotionTask t2;
+  t2.phase = 2;
+  t2.constraining = req.to;
+  t2.allowed = req.from;
+  t2.avoid_unintended = P.relaxation_avoids_unintended;
+  t2.end = CfReached{req.to};
+  t2.max_steps = P.max_relaxation_steps;
+  t2.escapes = false;
+  const contact::ContactResult here = contact::DetectContacts(
+      m.a(), m.b(), X_WA, m.X_WB(), ContactOptions{P.contact_tolerance, false});
+  for (const ElementaryContact& ec : here.ecs) {
+    if (!contact::PairInClosure(m.a(), m.b(), ec.a, ec.b, req.to)) {
+      t2.relaxation.push_back(TrackedEc::From(ec, X_WA, m.X_WB()));
+    }
+  }
+  return t2;
+}
+
+// Phase 3: a CF_j-compliant motion to C_j (X_goal; q_goal for a held A).
+MotionTask Phase3Task(const ControllerModel& m, const RelaxationRequest& req, const Pose& X_goal,
+                      const VectorXd& q_goal, const std::vector<GoalPoint>& goal_ecs) {
+  MotionTask t3;
+  t3.phase = 3;
+  t3.constraining = req.to;
+  t3.end = GoalReached{req.to};
+  if (m.held()) {
+    t3.goal_points = PoseGoalPoints(m, X_goal);
+    t3.goal_point_springs = false;  // the joint attractors pull; the points test the end
+    t3.q_goal = q_goal;
+  } else {
+    t3.goal_points = goal_ecs;
+    for (const GoalPoint& g : PoseGoalPoints(m, X_goal)) t3.goal_points.push_back(g);
+  }
+  return t3;
+}
+
 }  // namespace
 
 RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws,
@@ -63,24 +139,8 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
   };
   ws.contacts = contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
                                         ContactOptions{P.contact_tolerance, false});
-  if (m.held()) {
-    if (!m.robot().IsWithinLimits(state.q)) {
-      return finish(Fail(res, 0, MotionStatus::kInvalidStart,
-                         "the start joint vector is beyond the joint limits"));
-    }
-    if (P.check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q)) {
-        return finish(Fail(
-            res, 0, MotionStatus::kInvalidStart,
-            StrCat("the start collides: '", hit->first_name, "' with '", hit->second_name, "'")));
-      }
-    }
-  }
-  if (ws.contacts.penetrating || !(ws.contacts.cf == req.from)) {
-    return finish(
-        Fail(res, 0, MotionStatus::kInvalidStart,
-             StrCat("the start is not CF_i-compliant: expected ", req.from.ToString(), ", found ",
-                    ws.contacts.cf.ToString(), ws.contacts.penetrating ? " (penetrating)" : "")));
+  if (std::optional<std::string> why = WhyInvalidStart(m, ws, state, req.from)) {
+    return finish(Fail(res, 0, MotionStatus::kInvalidStart, std::move(*why)));
   }
 
   // The goal C_j.
@@ -134,59 +194,10 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     return true;
   };
 
-  // Phase 1: a CF_i-compliant motion to a relaxation configuration holding CF_j's ECs.
-  if (X_goal) {
-    MotionTask t1;
-    t1.phase = 1;
-    t1.constraining = req.from;
-    t1.goal_points = goal_ecs;
-    t1.end = MotionEnd::kRelaxationConfiguration;
-    t1.required_ecs = goal_keys;
-    t1.check_cf = true;
-    t1.target_cf = req.from;
-    if (!run(t1, 1)) return finish(res);
-  }
-
-  // Phase 2: the instantaneous relaxation. Every EC of C_i^r outside the closure of CF_j's PCs
-  // is broken; the others are kept by CF_j's constraining springs.
-  {
-    MotionTask t2;
-    t2.phase = 2;
-    t2.constraining = req.to;
-    t2.allowed = req.from;
-    t2.avoid_unintended = P.relaxation_avoids_unintended;
-    t2.end = MotionEnd::kCfReached;
-    t2.target_cf = req.to;
-    t2.max_steps = P.max_relaxation_steps;
-    t2.escapes = false;
-    contact::ContactResult here = contact::DetectContacts(
-        m.a(), m.b(), state.X_WA, m.X_WB(), ContactOptions{P.contact_tolerance, false});
-    for (const ElementaryContact& ec : here.ecs) {
-      bool kept = false;
-      for (const PrincipalContact& pc : req.to.pcs) kept = kept || InClosure(m, ec.a, ec.b, pc);
-      if (!kept) t2.relaxation.push_back(TrackedEc::From(ec, state.X_WA, m.X_WB()));
-    }
-    if (!run(t2, 2)) return finish(res);
-  }
-
-  // Phase 3: a CF_j-compliant motion to C_j.
-  if (X_goal) {
-    MotionTask t3;
-    t3.phase = 3;
-    t3.constraining = req.to;
-    t3.end = MotionEnd::kGoalReached;
-    t3.check_cf = true;
-    t3.target_cf = req.to;
-    if (m.held()) {
-      t3.goal_points = PoseGoalPoints(m, *X_goal);
-      t3.goal_point_springs = false;  // the joint attractors pull; the points test the end
-      t3.q_goal = q_goal;
-    } else {
-      t3.goal_points = goal_ecs;
-      for (const GoalPoint& g : PoseGoalPoints(m, *X_goal)) t3.goal_points.push_back(g);
-    }
-    if (!run(t3, 3)) return finish(res);
-  }
+  // The three phases (paper, section V); phases 1 and 3 need the goal configuration.
+  if (X_goal && !run(Phase1Task(req, goal_ecs, goal_keys), 1)) return finish(res);
+  if (!run(Phase2Task(m, req, state.X_WA), 2)) return finish(res);
+  if (X_goal && !run(Phase3Task(m, req, *X_goal, q_goal, goal_ecs), 3)) return finish(res);
   return finish(res);
 }
 

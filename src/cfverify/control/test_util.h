@@ -22,6 +22,7 @@
 #include "cfverify/geometry/triangle_mesh.h"
 #include "cfverify/robot/ik.h"
 #include "cfverify/robot/robot_model.h"
+#include "cfverify/robot/test_util.h"
 
 namespace cfverify::control::testing {
 
@@ -148,18 +149,8 @@ inline geometry::TriangleMesh MakeBlockOnSlab(const Vector3d& lo, const Vector3d
 
 // ---- The held A: the Kuka 361 ----
 
-inline const robot::RobotModel& Kuka361() {
-  static const robot::RobotModel model =
-      robot::RobotModel::FromUrdfFile(DataDir() / "robots/kuka361/kuka361.urdf");
-  return model;
-}
-
-inline std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using robot::testing::Kuka361;
+using robot::testing::ReadFile;
 
 // The Kuka 361 with the limits of joint `joint` (0-based) replaced by [lower, upper].
 inline robot::RobotModel Kuka361WithLimits(int joint, double lower, double upper) {

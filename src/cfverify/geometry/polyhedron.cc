@@ -192,6 +192,22 @@ class PolyhedronBuilder {
   // Welds input vertices closer than the weld tolerance (union-find over a sorted grid, so
   // the result does not depend on hash order). Every welded vertex is the mean of its group.
   void Weld() {
+    const std::vector<char> used = SetScaleFromUsedVertices();
+    int num_used = 0;
+    DisjointSets sets = GroupNearVertices(used, &num_used);
+    MergeGroups(sets, used);
+    ReportWelds(used, num_used);
+    tris_.reserve(in_.triangles.size());
+    for (size_t t = 0; t < in_.triangles.size(); ++t) {
+      const auto& tri = in_.triangles[t];
+      tris_.push_back({welded_[tri[0]], welded_[tri[1]], welded_[tri[2]]});
+      tri_origin_.push_back(static_cast<int>(t));
+    }
+  }
+
+  // Which input vertices some triangle uses; their bounding box sets the scale (diagonal_, the
+  // weld tolerance tol_, the grid origin). Fails on a solid of no size.
+  std::vector<char> SetScaleFromUsedVertices() {
     const int n = static_cast<int>(in_.vertices_P.size());
     std::vector<char> used(n, 0);
     for (const auto& tri : in_.triangles) {
@@ -211,6 +227,12 @@ class PolyhedronBuilder {
     tol_ = options_.weld_tolerance_rel * diagonal;
     origin_P_ = box.min();
 
+    return used;
+  }
+
+  // Groups the used vertices: exact copies, then distinct positions within the tolerance.
+  DisjointSets GroupNearVertices(const std::vector<char>& used, int* num_used) {
+    const int n = static_cast<int>(in_.vertices_P.size());
     // Exact copies first (a soup holds each position several times): sort by position and
     // join equal neighbours; `distinct` keeps the smallest input index of each position.
     std::vector<std::pair<std::array<double, 3>, int>> sorted;  // (position, input index)
@@ -219,7 +241,7 @@ class PolyhedronBuilder {
       const Vec3& p = in_.vertices_P[i];
       if (used[i]) sorted.push_back({{p.x(), p.y(), p.z()}, i});
     }
-    const int num_used = static_cast<int>(sorted.size());
+    *num_used = static_cast<int>(sorted.size());
     std::sort(sorted.begin(), sorted.end());
     DisjointSets sets(n);
     std::vector<int> distinct;
@@ -262,6 +284,12 @@ class PolyhedronBuilder {
       c = c_end;
     }
 
+    return sets;
+  }
+
+  // One welded vertex per group, numbered in the order of the groups' smallest input index.
+  void MergeGroups(DisjointSets& sets, const std::vector<char>& used) {
+    const int n = static_cast<int>(in_.vertices_P.size());
     // Welded ids in the order of the groups' smallest input index.
     welded_.assign(n, -1);
     std::vector<int> group_size;
@@ -290,7 +318,11 @@ class PolyhedronBuilder {
     for (size_t w = 0; w < pts_.size(); ++w) {
       if (identical[w]) pts_[w] = in_.vertices_P[origin_[w]];
     }
+  }
 
+  // The repairs welding made (moved vertices, unused ones), or the failure when repair is off.
+  void ReportWelds(const std::vector<char>& used, int num_used) {
+    const int n = static_cast<int>(in_.vertices_P.size());
     // Exact duplicates (a triangle soup such as STL, or assimp's per-face vertices) are only
     // indexing; welding positions that differ is a repair that moves geometry.
     int moved = 0;
@@ -327,13 +359,6 @@ class PolyhedronBuilder {
     if (unused > 0) {
       repairs_.push_back({"removed_unused_vertices", unused,
                           StrCat("ignored ", unused, " vertices that no triangle uses")});
-    }
-
-    tris_.reserve(in_.triangles.size());
-    for (size_t t = 0; t < in_.triangles.size(); ++t) {
-      const auto& tri = in_.triangles[t];
-      tris_.push_back({welded_[tri[0]], welded_[tri[1]], welded_[tri[2]]});
-      tri_origin_.push_back(static_cast<int>(t));
     }
   }
 
@@ -817,9 +842,13 @@ class PolyhedronBuilder {
       is_brep_vertex_[best] = 1;
     }
 
-    // Cut each loop at its B-rep vertices into edges; an edge is created by the first of its
-    // two sides met, the other side must be the reverse.
-    edge_of_.assign(nh, -1);
+    CutLoopsIntoEdges(mesh_loops);
+  }
+
+  // Cuts each mesh-level boundary loop at its B-rep vertices into edges (raw_edges_, loops_);
+  // an edge is created by the first of its two sides met, the other side must be the reverse.
+  void CutLoopsIntoEdges(const std::vector<std::vector<int>>& mesh_loops) {
+    edge_of_.assign(3 * NumTris(), -1);
     loops_.clear();
     for (const auto& loop : mesh_loops) {
       size_t start = 0;
@@ -862,9 +891,33 @@ class PolyhedronBuilder {
     }
   }
 
+  // The canonical numbering of Canonicalize: new ids by old index.
+  struct Numbering {
+    std::vector<int> order;  // the mesh's used vertices in their new order
+    std::vector<char> used;  // by old vertex: in some triangle
+    int num_brep_vertices = 0;
+    std::vector<std::vector<int>> face_loops;  // by old face: its loops (indices into loops_)
+    std::vector<int> face_id, edge_id;         // by old face, old edge
+  };
+
   // Numbers vertices by position, faces by (smallest vertex, normal), edges by (v0, v1);
   // loops start at their smallest vertex, the outer loop first. Fills the element arrays.
   void Canonicalize() {
+    Numbering n;
+    NumberVertices(n);
+    NumberFaces(n);
+    NumberEdges(n);
+    out_.vertices_.resize(n.num_brep_vertices);
+    for (int v = 0; v < static_cast<int>(pts_.size()); ++v) {
+      if (n.used[v] && is_brep_vertex_[v]) out_.vertices_[vertex_id_[v]].p_P = pts_[v];
+    }
+    BuildFaces(n);
+    BuildMesh(n);
+    out_.repairs_ = repairs_;
+  }
+
+  // B-rep vertices first, then the other mesh vertices, each by position (vertex_id_).
+  void NumberVertices(Numbering& n) {
     const int nv = static_cast<int>(pts_.size());
     std::vector<Key3> keys(nv);
     for (int v = 0; v < nv; ++v) keys[v] = RoundedKey(pts_[v], origin_P_, tol_);
@@ -873,9 +926,9 @@ class PolyhedronBuilder {
       if (pts_[a] != pts_[b]) return LexLess(pts_[a], pts_[b]);
       return a < b;
     };
-    // B-rep vertices first, then the other mesh vertices, each by position.
-    std::vector<int> order;
-    std::vector<char> used(nv, 0);
+    std::vector<int>& order = n.order;
+    std::vector<char>& used = n.used;
+    used.assign(nv, 0);
     for (const auto& tri : tris_) {
       for (int v : tri) used[v] = 1;
     }
@@ -887,15 +940,17 @@ class PolyhedronBuilder {
       return position_less(a, b);
     });
     vertex_id_.assign(nv, -1);
-    int num_brep_vertices = 0;
     for (size_t i = 0; i < order.size(); ++i) {
       vertex_id_[order[i]] = static_cast<int>(i);
-      if (is_brep_vertex_[order[i]]) ++num_brep_vertices;
+      if (is_brep_vertex_[order[i]]) ++n.num_brep_vertices;
     }
+  }
 
-    // Loops in new vertex ids, and which is the outer one (positive area about the normal).
+  // Faces by (smallest new vertex id, normal).
+  void NumberFaces(Numbering& n) {
     const int nf = static_cast<int>(face_planes_.size());
-    std::vector<std::vector<int>> face_loops(nf);
+    std::vector<std::vector<int>>& face_loops = n.face_loops;
+    face_loops.assign(nf, {});
     for (size_t l = 0; l < loops_.size(); ++l) {
       face_loops[loops_[l].face].push_back(static_cast<int>(l));
     }
@@ -926,10 +981,14 @@ class PolyhedronBuilder {
       if (na != nb) return LexLess(na, nb);
       return face_vertex_sets[a] < face_vertex_sets[b];
     });
-    std::vector<int> face_id(nf);
+    std::vector<int>& face_id = n.face_id;
+    face_id.assign(nf, 0);
     for (int i = 0; i < nf; ++i) face_id[face_order[i]] = i;
+  }
 
-    // Edges: (v0, v1) with v0 < v1; face_left is the face whose loop runs v0 -> v1.
+  // Edges by (v0, v1) with v0 < v1; face_left is the face whose loop runs v0 -> v1.
+  void NumberEdges(Numbering& n) {
+    const std::vector<int>& face_id = n.face_id;
     const int ne = static_cast<int>(raw_edges_.size());
     std::vector<std::tuple<int, int, int, int, int>> edge_keys;  // v0, v1, left, right, raw
     for (int e = 0; e < ne; ++e) {
@@ -943,7 +1002,8 @@ class PolyhedronBuilder {
       edge_keys.emplace_back(v0, v1, left, right, e);
     }
     std::sort(edge_keys.begin(), edge_keys.end());
-    std::vector<int> edge_id(ne);
+    std::vector<int>& edge_id = n.edge_id;
+    edge_id.assign(ne, 0);
     out_.edges_.resize(ne);
     for (int i = 0; i < ne; ++i) {
       auto [v0, v1, left, right, raw] = edge_keys[i];
@@ -954,14 +1014,14 @@ class PolyhedronBuilder {
       edge.face_left = left;
       edge.face_right = right;
     }
+  }
 
-    // Vertices.
-    out_.vertices_.resize(num_brep_vertices);
-    for (int v = 0; v < nv; ++v) {
-      if (used[v] && is_brep_vertex_[v]) out_.vertices_[vertex_id_[v]].p_P = pts_[v];
-    }
-
-    // Faces and their loops.
+  // Faces and their loops, each loop from its smallest vertex, the outer loop first.
+  void BuildFaces(const Numbering& n) {
+    const int nf = static_cast<int>(face_planes_.size());
+    const std::vector<std::vector<int>>& face_loops = n.face_loops;
+    const std::vector<int>& face_id = n.face_id;
+    const std::vector<int>& edge_id = n.edge_id;
     out_.faces_.resize(nf);
     for (int f = 0; f < nf; ++f) {
       BrepFace& face = out_.faces_[face_id[f]];
@@ -1008,8 +1068,12 @@ class PolyhedronBuilder {
                 [](const BrepLoop& a, const BrepLoop& b) { return a.vertices[0] < b.vertices[0]; });
       face.loops = std::move(loops);
     }
+  }
 
-    // The repaired mesh, renumbered: vertex i < V is B-rep vertex i; triangles by face.
+  // The repaired mesh, renumbered: vertex i < V is B-rep vertex i; triangles by face.
+  void BuildMesh(const Numbering& n) {
+    const std::vector<int>& order = n.order;
+    const std::vector<int>& face_id = n.face_id;
     TriangleMesh& mesh = out_.mesh_;
     mesh.source = in_.source;
     mesh.vertices_P.resize(order.size());
@@ -1027,7 +1091,6 @@ class PolyhedronBuilder {
       mesh.triangles.push_back(tris[t].second);
       out_.faces_[tris[t].first].triangles.push_back(static_cast<int>(t));
     }
-    out_.repairs_ = repairs_;
   }
 
   // Per-element geometry: face planes, areas, centroids, 2-D frames and loops; edge

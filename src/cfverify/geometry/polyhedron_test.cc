@@ -1,5 +1,4 @@
 #include "cfverify/geometry/polyhedron.h"
-#include "cfverify/common/data_dir.h"
 
 #include <algorithm>
 #include <array>
@@ -12,6 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/testing.h"
 
 #include "cfverify/common/error.h"

@@ -1,5 +1,4 @@
 #include "cfverify/geometry/triangle_mesh.h"
-#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <limits>
@@ -9,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/testing.h"
 
 #include "cfverify/common/error.h"

@@ -1,9 +1,15 @@
-# The graph layer: contact state graphs, their file form and drawings, and their generation
-# from seeds (docs/graph.md).
+# The graph layer (docs/graph.md), two libraries so that a program that only reads, validates
+# or draws graphs links no controller or robot:
+# - graph: contact state graphs, their file form, validation and drawings;
+# - generation: the neighbour rules and the generation of a graph from seeds (the free-A
+#   controller's relaxations).
 cfverify_add_library(graph
-  SOURCES contact_state_graph.cc graph_dot.cc neighbour_rules.cc generation.cc
-  PUBLIC_DEPS cfverify::control cfverify::contact cfverify::io cfverify::common
-              nlohmann_json::nlohmann_json
+  SOURCES contact_state_graph.cc graph_dot.cc
+  PUBLIC_DEPS cfverify::contact cfverify::io cfverify::common nlohmann_json::nlohmann_json)
+
+cfverify_add_library(generation
+  SOURCES neighbour_rules.cc generation.cc
+  PUBLIC_DEPS cfverify::graph cfverify::control cfverify::contact cfverify::common
   PRIVATE_DEPS TBB::tbb)
 
 cfverify_add_test(cfverify_graph_test
@@ -12,7 +18,7 @@ cfverify_add_test(cfverify_graph_test
 
 cfverify_add_test(cfverify_generation_test
   SOURCES neighbour_rules_test.cc generation_test.cc
-  DEPS cfverify::graph)
+  DEPS cfverify::generation)
 
 # GCC 12 with ASan reports -Wmaybe-uninitialized inside libstdc++ for this test's std::regex (the
 # std::function its automaton holds): a false positive of the instrumented build. The release

@@ -283,22 +283,8 @@ int DegreesOfFreedom(const contact::ContactGeometry& a, const contact::ContactGe
 }
 
 int NominalDegreesOfFreedom(const contact::ContactFormation& cf) {
-  using T = contact::PcType;
   int constraints = 0;
-  for (const auto& pc : cf.pcs) {
-    switch (pc.type) {
-      case T::kFaceFace:
-        constraints += 3;
-        break;
-      case T::kEdgeFace:
-      case T::kFaceEdge:
-      case T::kEdgeEdgeParallel:
-        constraints += 2;
-        break;
-      default:
-        constraints += 1;
-    }
-  }
+  for (const auto& pc : cf.pcs) constraints += contact::PcConstraints(pc.type);
   return std::max(0, 6 - constraints);
 }
 

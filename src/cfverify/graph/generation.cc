@@ -33,28 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// ---- Stable hashing of the random streams (never std::hash: it differs between libraries) ----
-
-std::uint64_t Fnv1a(std::uint64_t h, std::string_view s) {
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  h ^= 0xff;  // separator, so that ("ab", "c") and ("a", "bc") differ
-  h *= 0x100000001b3ULL;
-  return h;
-}
-
-std::uint64_t StreamSeed(std::uint64_t seed, std::string_view what, std::string_view x,
-                         std::string_view y = {}) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  h = Fnv1a(h, std::to_string(seed));
-  h = Fnv1a(h, what);
-  h = Fnv1a(h, x);
-  h = Fnv1a(h, y);
-  return SplitMix64(h);
-}
-
 // ---- Models and workspaces ----
 
 // The model the generator moves A with: the caller's parameters, except that the instantaneous
@@ -64,10 +42,7 @@ std::uint64_t StreamSeed(std::uint64_t seed, std::string_view what, std::string_
 std::unique_ptr<ControllerModel> GenerationModel(const ControllerModel& m) {
   ControllerParams p = m.params();
   p.relaxation_avoids_unintended = true;
-  // Non-owning pointers: `m` outlives the derived model (it lives in GenerateGraph only).
-  std::shared_ptr<const contact::ContactGeometry> a(std::shared_ptr<void>(), &m.a());
-  std::shared_ptr<const contact::ContactGeometry> b(std::shared_ptr<void>(), &m.b());
-  return std::make_unique<ControllerModel>(a, b, m.X_WB(), p);
+  return std::make_unique<ControllerModel>(m.WithParams(p));
 }
 
 // The model seeds are settled with: the same, but with steps up to half the tolerance instead of
@@ -78,9 +53,7 @@ std::unique_ptr<ControllerModel> SettleModel(const ControllerModel& m) {
   ControllerParams p = m.params();
   p.max_step_fraction = std::max(p.max_step_fraction, 0.5);
   p.linear_damping = p.angular_damping = p.mass = 0.0;  // 0: scaled to the new largest step
-  std::shared_ptr<const contact::ContactGeometry> a(std::shared_ptr<void>(), &m.a());
-  std::shared_ptr<const contact::ContactGeometry> b(std::shared_ptr<void>(), &m.b());
-  return std::make_unique<ControllerModel>(a, b, m.X_WB(), p);
+  return std::make_unique<ControllerModel>(m.WithParams(p));
 }
 
 // One controller workspace per worker of ParallelFor, made when the worker first needs it.
@@ -191,7 +164,7 @@ SettleResult Settle(const ControllerModel& m, ControllerWorkspace& ws, Pose X_BA
     task.goal_points = {{m.p_AC(), target}};
     task.avoid_unintended = false;
     task.escapes = false;
-    task.end = control::MotionEnd::kGoalReached;
+    task.end = control::GoalReached{};
     state.twist.setZero();
     const Pose start = state.X_WA;
     const control::MotionResult r = control::RunMotion(m, ws, task, state, rng);
@@ -274,11 +247,8 @@ struct JobResult {
 
 std::string NodeKey(const ContactFormation& cf) { return cf.ToString(); }
 
-}  // namespace
-
-ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOptions& options,
-                                GenerationStats* stats) {
-  const auto t0 = Clock::now();
+// Throws Error(kInvalidArgument) for a model or options GenerateGraph cannot run with.
+void CheckGenerationInputs(const ControllerModel& model, const GenerationOptions& options) {
   if (model.held()) {
     throw Error(ErrorCode::kInvalidArgument, "GenerateGraph: expected a free-A model");
   }
@@ -305,15 +275,11 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     throw Error(ErrorCode::kInvalidArgument,
                 "GenerationOptions: expected seed configurations or auto_seeds > 0");
   }
-  GenerationStats st;
-  const std::unique_ptr<ControllerModel> gen = GenerationModel(model);
-  const ControllerModel& m = *gen;
-  const int workers = ResolveThreads(options.threads);
-  Workspaces workspaces(m, workers);
-  const std::unique_ptr<ControllerModel> settle_model = SettleModel(m);
-  Workspaces settle_workspaces(*settle_model, workers);
+}
 
-  // ---- Seeds ----
+// The seed configurations to settle: the given ones, pressed along PressDirection, then
+// auto_seeds random orientations of A on a sphere around B, pressed toward B's centre.
+std::vector<SeedJob> SeedJobs(const ControllerModel& m, const GenerationOptions& options) {
   std::vector<SeedJob> seed_jobs;
   for (size_t i = 0; i < options.seeds_X_BA.size(); ++i) {
     SeedJob j;
@@ -340,6 +306,32 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     j.valid = !Detect(m, j.X_BA).penetrating;
     seed_jobs.push_back(j);
   }
+  return seed_jobs;
+}
+
+// The free relaxation that confirms (or not) the hypothesis node -> to.
+JobResult RelaxJob(const ControllerModel& m, ControllerWorkspace& ws, const GraphNode& node,
+                   const ContactFormation& to, std::uint64_t seed) {
+  const auto t = Clock::now();
+  control::RelaxationRequest req;
+  req.from = node.cf;
+  req.to = to;
+  req.X_WA_start = node.X_BA;
+  std::mt19937_64 rng(StreamSeed(seed, "relax", node.cf.ToString(), to.ToString()));
+  const control::RelaxationResult r = control::RunRelaxation(m, ws, req, rng);
+  JobResult out;
+  out.ok = r.ok() && r.final_cf == to;
+  out.X_BA = r.X_WA_final;
+  out.steps = r.steps[0] + r.steps[1] + r.steps[2];
+  out.seconds = std::chrono::duration<double>(Clock::now() - t).count();
+  return out;
+}
+
+// Settles every valid seed (in parallel on `workers` threads), with the settling model.
+std::vector<SettleResult> SettleSeeds(const ControllerModel& m, int workers,
+                                      const std::vector<SeedJob>& seed_jobs) {
+  const std::unique_ptr<ControllerModel> settle_model = SettleModel(m);
+  Workspaces settle_workspaces(*settle_model, workers);
   std::vector<SettleResult> settled(seed_jobs.size());
   ParallelFor(workers, seed_jobs.size(), [&](size_t i, int worker) {
     if (!seed_jobs[i].valid) return;
@@ -347,6 +339,41 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
     settled[i] =
         Settle(*settle_model, settle_workspaces.of(worker), seed_jobs[i].X_BA, seed_jobs[i].d, rng);
   });
+  return settled;
+}
+
+// The relaxations to try from the frontier's nodes: every less constrained neighbour each one's
+// configuration hypothesizes, in the order of the frontier (by node id), then of the hypotheses.
+std::vector<Job> HypothesisJobs(const ControllerModel& m, const ContactStateGraph& graph,
+                                const std::vector<int>& frontier) {
+  std::vector<Job> jobs;
+  for (int id : frontier) {
+    const GraphNode& node = graph.nodes[id];
+    if (node.cf.empty()) continue;
+    const ContactResult at = Detect(m, node.X_BA);
+    for (NeighbourHypothesis& h :
+         HypothesizeNeighbours(m.a(), m.b(), at, node.X_BA, m.p_AC(), m.max_radius())) {
+      jobs.push_back({id, std::move(h.to)});
+    }
+  }
+  return jobs;
+}
+
+}  // namespace
+
+ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOptions& options,
+                                GenerationStats* stats) {
+  const auto t0 = Clock::now();
+  CheckGenerationInputs(model, options);
+  GenerationStats st;
+  const std::unique_ptr<ControllerModel> gen = GenerationModel(model);
+  const ControllerModel& m = *gen;
+  const int workers = ResolveThreads(options.threads);
+  Workspaces workspaces(m, workers);
+
+  // ---- Seeds ----
+  const std::vector<SeedJob> seed_jobs = SeedJobs(m, options);
+  const std::vector<SettleResult> settled = SettleSeeds(m, workers, seed_jobs);
 
   ContactStateGraph graph;
   std::map<std::string, int> id_of;  // CF key -> node id
@@ -387,35 +414,13 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
   std::atomic<long long> steps{0};
   double relaxation_seconds = 0.0;
   while (!frontier.empty()) {
-    std::vector<Job> jobs;
-    for (int id : frontier) {
-      const GraphNode& node = graph.nodes[id];
-      if (node.cf.empty()) continue;
-      const ContactResult at = Detect(m, node.X_BA);
-      for (NeighbourHypothesis& h :
-           HypothesizeNeighbours(m.a(), m.b(), at, node.X_BA, m.p_AC(), m.max_radius())) {
-        jobs.push_back({id, std::move(h.to)});
-      }
-    }
+    const std::vector<Job> jobs = HypothesisJobs(m, graph, frontier);
     total += static_cast<int>(jobs.size());
     st.hypotheses += static_cast<int>(jobs.size());
     std::vector<JobResult> results(jobs.size());
     ParallelFor(workers, jobs.size(), [&](size_t i, int worker) {
-      const auto t = Clock::now();
-      const GraphNode& node = graph.nodes[jobs[i].from];
-      control::RelaxationRequest req;
-      req.from = node.cf;
-      req.to = jobs[i].to;
-      req.X_WA_start = node.X_BA;
-      std::mt19937_64 rng(
-          StreamSeed(options.seed, "relax", node.cf.ToString(), jobs[i].to.ToString()));
-      const control::RelaxationResult r =
-          control::RunRelaxation(m, workspaces.of(worker), req, rng);
-      JobResult& out = results[i];
-      out.ok = r.ok() && r.final_cf == jobs[i].to;
-      out.X_BA = r.X_WA_final;
-      out.steps = r.steps[0] + r.steps[1] + r.steps[2];
-      out.seconds = std::chrono::duration<double>(Clock::now() - t).count();
+      results[i] =
+          RelaxJob(m, workspaces.of(worker), graph.nodes[jobs[i].from], jobs[i].to, options.seed);
       if (options.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         options.progress(++done, total);

@@ -40,28 +40,14 @@ std::vector<ElementRef> ClosureOf(const ContactGeometry& g, ElementRef e) {
   return out;
 }
 
-int MinimumEcs(PcType type) {
-  switch (type) {
-    case PcType::kFaceFace:
-      return 3;
-    case PcType::kEdgeFace:
-    case PcType::kFaceEdge:
-    case PcType::kEdgeEdgeParallel:
-      return 2;
-    default:
-      return 1;
-  }
-}
-
 PcType PcTypeAt(const ContactGeometry& a, const ContactGeometry& b, ElementRef ea, ElementRef eb,
                 const Pose& X_BA, double tolerance) {
   bool parallel = false;
   if (ea.kind == ElementKind::kEdge && eb.kind == ElementKind::kEdge) {
     const auto& edge_a = a.poly().edges()[ea.index];
     const auto& edge_b = b.poly().edges()[eb.index];
-    const Eigen::Vector3d da = X_BA.linear() * edge_a.direction_P;
-    const double sine = da.cross(edge_b.direction_P).norm();
-    parallel = sine * std::min(edge_a.length, edge_b.length) < tolerance;
+    parallel = contact::EdgesParallel(X_BA.linear() * edge_a.direction_P, edge_b.direction_P,
+                                      edge_a.length, edge_b.length, tolerance);
   }
   return contact::PcTypeOf(ea.kind, eb.kind, parallel);
 }
@@ -82,11 +68,6 @@ std::vector<PrincipalContact> BoundaryPcs(const ContactGeometry& a, const Contac
 
 namespace {
 
-bool PairInClosure(const ContactGeometry& a, const ContactGeometry& b, ElementRef ea, ElementRef eb,
-                   const PrincipalContact& pc) {
-  return a.InClosure(ea, pc.a) && b.InClosure(eb, pc.b);
-}
-
 int EcsInClosure(const ContactGeometry& a, const ContactGeometry& b,
                  const std::vector<ElementaryContact>& ecs, const PrincipalContact& pc) {
   int n = 0;
@@ -95,14 +76,6 @@ int EcsInClosure(const ContactGeometry& a, const ContactGeometry& b,
 }
 
 }  // namespace
-
-bool EcInClosure(const ContactGeometry& a, const ContactGeometry& b, const ElementaryContact& ec,
-                 const ContactFormation& cf) {
-  for (const PrincipalContact& pc : cf.pcs) {
-    if (PairInClosure(a, b, ec.a, ec.b, pc)) return true;
-  }
-  return false;
-}
 
 std::optional<Vector6d> RelaxingTwist(const std::vector<ElementaryContact>& ecs,
                                       const std::vector<bool>& kept, const Eigen::Vector3d& p_BC,
@@ -199,7 +172,7 @@ std::vector<NeighbourHypothesis> HypothesizeNeighbours(
   for (const PrincipalContact& pc : from.pcs) {
     std::vector<std::optional<PrincipalContact>> c{pc, std::nullopt};
     for (const PrincipalContact& q : BoundaryPcs(a, b, pc, X_BA, at.tolerance)) {
-      if (EcsInClosure(a, b, at.ecs, q) >= MinimumEcs(q.type)) c.push_back(q);
+      if (EcsInClosure(a, b, at.ecs, q) >= contact::PcConstraints(q.type)) c.push_back(q);
     }
     combinations *= static_cast<std::int64_t>(c.size());
     if (combinations > max_combinations) {
@@ -245,14 +218,15 @@ std::vector<NeighbourHypothesis> HypothesizeNeighbours(
     }
     NeighbourHypothesis h;
     h.kept.resize(at.ecs.size());
-    for (size_t k = 0; k < at.ecs.size(); ++k) h.kept[k] = EcInClosure(a, b, at.ecs[k], to);
+    for (size_t k = 0; k < at.ecs.size(); ++k)
+      h.kept[k] = PairInClosure(a, b, at.ecs[k].a, at.ecs[k].b, to);
     bool enough = true;
     for (const PrincipalContact& q : to.pcs) {
       int n = 0;
       for (size_t k = 0; k < at.ecs.size(); ++k) {
         n += h.kept[k] && PairInClosure(a, b, at.ecs[k].a, at.ecs[k].b, q) ? 1 : 0;
       }
-      enough = enough && n >= MinimumEcs(q.type);
+      enough = enough && n >= contact::PcConstraints(q.type);
     }
     if (!enough) {
       ++st.pruned_ec_count;

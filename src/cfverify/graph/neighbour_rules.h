@@ -34,13 +34,8 @@ namespace cfverify::graph {
 std::vector<contact::ElementRef> ClosureOf(const contact::ContactGeometry& g,
                                            contact::ElementRef e);
 
-// The fewest ECs a PC of this type has (the corners of its contact region): face-face 3,
-// edge-face, face-edge and parallel edge-edge 2, the others 1.
-int MinimumEcs(contact::PcType type);
-
 // The type of a contact between element a of A and element b of B at X_BA: edge-edge is
-// parallel when the edges' directions differ by less than tolerance over the shorter edge's
-// length (the contact detector's rule), crossing otherwise.
+// parallel by contact::EdgesParallel (the contact detector's rule), crossing otherwise.
 contact::PcType PcTypeAt(const contact::ContactGeometry& a, const contact::ContactGeometry& b,
                          contact::ElementRef ea, contact::ElementRef eb, const Pose& X_BA,
                          double tolerance);
@@ -52,11 +47,6 @@ std::vector<contact::PrincipalContact> BoundaryPcs(const contact::ContactGeometr
                                                    const contact::ContactGeometry& b,
                                                    const contact::PrincipalContact& pc,
                                                    const Pose& X_BA, double tolerance);
-
-// True when the elements of `ec` lie in the closure of some PC of `cf` (as the relaxation
-// motion decides which ECs it keeps).
-bool EcInClosure(const contact::ContactGeometry& a, const contact::ContactGeometry& b,
-                 const contact::ElementaryContact& ec, const contact::ContactFormation& cf);
 
 // The first-order test (rule 2 above). `ecs` in B's frame (W = B), `kept[k]` whether EC k is
 // kept, p_BC the reference point of A, `length` the scale of the torque rows (A's radius).

@@ -156,11 +156,11 @@ TEST(NeighbourRules, RelaxingTwistFollowsGordan) {
   EXPECT_EQ(pairs_ok, 4);
 }
 
-TEST(NeighbourRules, OrderAndMinimumEcs) {
-  EXPECT_EQ(MinimumEcs(PcType::kFaceFace), 3);
-  EXPECT_EQ(MinimumEcs(PcType::kEdgeFace), 2);
-  EXPECT_EQ(MinimumEcs(PcType::kEdgeEdgeParallel), 2);
-  EXPECT_EQ(MinimumEcs(PcType::kVertexFace), 1);
+TEST(NeighbourRules, CfOrderAndPcConstraints) {
+  EXPECT_EQ(contact::PcConstraints(PcType::kFaceFace), 3);
+  EXPECT_EQ(contact::PcConstraints(PcType::kEdgeFace), 2);
+  EXPECT_EQ(contact::PcConstraints(PcType::kEdgeEdgeParallel), 2);
+  EXPECT_EQ(contact::PcConstraints(PcType::kVertexFace), 1);
   const ContactFormation none;
   const ContactFormation one =
       ct::Cf({{PcType::kVertexFace, {ElementKind::kVertex, 1}, {ElementKind::kFace, 0}}});

@@ -233,17 +233,26 @@ void CheckPose(const Pose& X, const std::string& where) {
   }
 }
 
-}  // namespace
+// The scene's bodies as AddBodies numbers them: the robot's links with geometry first, then
+// the environment objects, then the held part.
+struct SceneBodies {
+  int num_link_bodies = 0;
+  std::vector<int> environment;
+  int held = -1;
+  std::set<std::string> link_names;  // every link's, with or without geometry (reserved)
+};
 
-CollisionScene::CollisionScene(const RobotModel& robot, const CollisionSceneSpec& spec) {
-  auto impl = std::make_shared<Impl>(robot);
-  const internal::RobotModelData& data = robot.data();
+// Adds every body and its shapes to `impl`, checking names (distinct, none an object named
+// like a link) and poses.
+SceneBodies AddBodies(CollisionScene::Impl& impl, const internal::RobotModelData& data,
+                      const CollisionSceneSpec& spec) {
+  SceneBodies out;
   std::vector<int> body_of_link(data.links.size(), -1);
   auto add_body = [&](const std::string& name, BodyKind kind, int link) {
     if (name.empty()) {
       throw Error(ErrorCode::kInvalidArgument, "collision scene: an object has an empty name");
     }
-    for (const auto& b : impl->bodies) {
+    for (const auto& b : impl.bodies) {
       if (b.name == name) {
         throw Error(ErrorCode::kInvalidArgument,
                     StrCat("collision scene: the name '", name,
@@ -251,63 +260,70 @@ CollisionScene::CollisionScene(const RobotModel& robot, const CollisionSceneSpec
                            "distinct names)"));
       }
     }
-    impl->bodies.push_back({name, kind, link});
-    return static_cast<int>(impl->bodies.size()) - 1;
+    impl.bodies.push_back({name, kind, link});
+    return static_cast<int>(impl.bodies.size()) - 1;
   };
   // Robot links with geometry; link names are reserved even without geometry.
-  std::set<std::string> link_names;
+  std::set<std::string>& link_names = out.link_names;
   for (const LinkInfo& l : data.links) link_names.insert(l.name);
   for (size_t s = 0; s < data.shapes.size(); ++s) {
     const internal::ShapeData& src = data.shapes[s];
     if (body_of_link[src.link] < 0) {
       body_of_link[src.link] = add_body(data.links[src.link].name, BodyKind::kLink, src.link);
     }
-    Impl::Shape shape;
+    CollisionScene::Impl::Shape shape;
     shape.geometry = src.geometry;
     shape.body = body_of_link[src.link];
     shape.link = src.link;
     shape.X_link_shape = src.X_link_shape;
     shape.aabb_center_S = src.aabb_center_S;
     shape.aabb_half_S = src.aabb_half_S;
-    impl->shapes.push_back(shape);
+    impl.shapes.push_back(shape);
   }
-  const int num_link_bodies = static_cast<int>(impl->bodies.size());
+  out.num_link_bodies = static_cast<int>(impl.bodies.size());
   auto check_not_link = [&](const std::string& name) {
     if (link_names.count(name)) {
       throw Error(ErrorCode::kInvalidArgument,
                   StrCat("collision scene: object name '", name, "' is a link of the robot"));
     }
   };
-  std::vector<int> environment_bodies;
   for (const EnvironmentObject& object : spec.environment) {
     const std::string where = StrCat("environment object '", object.name, "'");
     check_not_link(object.name);
     CheckPose(object.X_base_object, where);
     const int body = add_body(object.name, BodyKind::kEnvironment, -1);
-    environment_bodies.push_back(body);
-    Impl::Shape shape = MakeShape(MakeGeometry(object.shape, where));
+    out.environment.push_back(body);
+    CollisionScene::Impl::Shape shape = MakeShape(MakeGeometry(object.shape, where));
     shape.body = body;
     shape.moving = false;
     shape.X_base_shape = object.X_base_object;
-    impl->shapes.push_back(shape);
+    impl.shapes.push_back(shape);
   }
-  int held_body = -1;
   if (spec.held) {
     const HeldObject& held = *spec.held;
     const std::string where = StrCat("held object '", held.name, "'");
     check_not_link(held.name);
     CheckPose(held.X_tip_A, where);
-    held_body = add_body(held.name, BodyKind::kHeld, -1);
-    Impl::Shape shape = MakeShape(MakeGeometry(held.shape, where));
-    shape.body = held_body;
+    out.held = add_body(held.name, BodyKind::kHeld, -1);
+    CollisionScene::Impl::Shape shape = MakeShape(MakeGeometry(held.shape, where));
+    shape.body = out.held;
     shape.link = data.tip_link_index;
     shape.X_link_shape = held.X_tip_A;
-    impl->shapes.push_back(shape);
+    impl.shapes.push_back(shape);
   }
+  return out;
+}
 
+// The body pairs to check, in order: links against the environment, the held part against
+// links and the objects it is asked to check, link against link (not the same or adjacent
+// rigid bodies); none of spec.excluded_pairs.
+void AddBodyPairs(CollisionScene::Impl& impl, const internal::RobotModelData& data,
+                  const CollisionSceneSpec& spec, const SceneBodies& bodies) {
+  const std::set<std::string>& link_names = bodies.link_names;
+  const int num_link_bodies = bodies.num_link_bodies, held_body = bodies.held;
   auto find_body = [&](const std::string& name, const char* what) {
-    for (size_t b = 0; b < impl->bodies.size(); ++b) {
-      if (impl->bodies[b].name == name) return static_cast<int>(b);
+    for (size_t b = 0; b < impl.bodies.size(); ++b) {
+      if (impl.bodies[b].name == name) return static_cast<int>(b);
     }
     if (link_names.count(name)) return -1;  // a link without collision geometry: nothing to skip
     throw Error(ErrorCode::kInvalidArgument,
@@ -325,24 +341,24 @@ CollisionScene::CollisionScene(const RobotModel& robot, const CollisionSceneSpec
   }
   auto add_pair = [&](int a, int b, unsigned kind) {
     if (excluded.count({a, b})) return;
-    impl->body_pairs.push_back({a, b});
-    impl->body_pair_kinds.push_back(kind);
+    impl.body_pairs.push_back({a, b});
+    impl.body_pair_kinds.push_back(kind);
   };
   // 1. Links against the environment.
   for (int l = 0; l < num_link_bodies; ++l) {
-    for (int e : environment_bodies) add_pair(l, e, kEnvironmentPairs);
+    for (int e : bodies.environment) add_pair(l, e, kEnvironmentPairs);
   }
   // 2. The held part against links and the objects it is asked to check.
   if (held_body >= 0) {
     const int holding_body = data.links[data.tip_link_index].body;
     for (int l = 0; l < num_link_bodies; ++l) {
-      const int rigid_body = data.links[impl->bodies[l].link].body;
+      const int rigid_body = data.links[impl.bodies[l].link].body;
       if (spec.held->ignore_holding_body && rigid_body == holding_body) continue;
       add_pair(l, held_body, kHeldPairs);
     }
     for (const std::string& name : spec.held->check_against) {
       const int b = find_body(name, "HeldObject::check_against");
-      if (b < 0 || impl->bodies[b].kind != BodyKind::kEnvironment) {
+      if (b < 0 || impl.bodies[b].kind != BodyKind::kEnvironment) {
         throw Error(ErrorCode::kInvalidArgument,
                     StrCat("collision scene: HeldObject::check_against names '", name,
                            "', which is not an environment object"));
@@ -354,24 +370,36 @@ CollisionScene::CollisionScene(const RobotModel& robot, const CollisionSceneSpec
   if (spec.self_collision) {
     for (int a = 0; a < num_link_bodies; ++a) {
       for (int b = a + 1; b < num_link_bodies; ++b) {
-        const int body_a = data.links[impl->bodies[a].link].body;
-        const int body_b = data.links[impl->bodies[b].link].body;
+        const int body_a = data.links[impl.bodies[a].link].body;
+        const int body_b = data.links[impl.bodies[b].link].body;
         if (std::abs(body_a - body_b) >= 2) add_pair(std::max(a, b), std::min(a, b), kSelfPairs);
       }
     }
   }
-  // Shape pairs, grouped by body pair.
-  for (size_t p = 0; p < impl->body_pairs.size(); ++p) {
-    const auto [a, b] = impl->body_pairs[p];
-    for (size_t i = 0; i < impl->shapes.size(); ++i) {
-      if (impl->shapes[i].body != a) continue;
-      for (size_t j = 0; j < impl->shapes.size(); ++j) {
-        if (impl->shapes[j].body != b) continue;
-        impl->shape_pairs.push_back({static_cast<int>(i), static_cast<int>(j), static_cast<int>(p),
-                                     impl->body_pair_kinds[p]});
+}
+
+// The shape pairs of every body pair, grouped by body pair.
+void AddShapePairs(CollisionScene::Impl& impl) {
+  for (size_t p = 0; p < impl.body_pairs.size(); ++p) {
+    const auto [a, b] = impl.body_pairs[p];
+    for (size_t i = 0; i < impl.shapes.size(); ++i) {
+      if (impl.shapes[i].body != a) continue;
+      for (size_t j = 0; j < impl.shapes.size(); ++j) {
+        if (impl.shapes[j].body != b) continue;
+        impl.shape_pairs.push_back({static_cast<int>(i), static_cast<int>(j), static_cast<int>(p),
+                                    impl.body_pair_kinds[p]});
       }
     }
   }
+}
+
+}  // namespace
+
+CollisionScene::CollisionScene(const RobotModel& robot, const CollisionSceneSpec& spec) {
+  auto impl = std::make_shared<Impl>(robot);
+  const SceneBodies bodies = AddBodies(*impl, robot.data(), spec);
+  AddBodyPairs(*impl, robot.data(), spec, bodies);
+  AddShapePairs(*impl);
   impl_ = std::move(impl);
 }
 

@@ -110,6 +110,32 @@ Vector3d RotationError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_goal) 
 
 namespace internal {
 
+namespace {
+
+// The joint axes (g->w) and a point of each (g->r) at q = 0, in the base frame; returns the tip's
+// pose there and the summed segment lengths. The chain is still private to the loader here, so
+// evaluating its segments (which touches KDL's mutable joint caches) is safe.
+Pose AxesAtZero(const RobotModelData& data, ClosedFormGeometry* g, double* length) {
+  KDL::Frame T = KDL::Frame::Identity();
+  int j = 0;
+  for (unsigned k = 0; k < data.chain.getNrOfSegments(); ++k) {
+    const KDL::Segment& segment = data.chain.getSegment(k);
+    if (segment.getJoint().getType() != KDL::Joint::Fixed) {
+      const KDL::Vector axis = T.M * segment.getJoint().JointAxis();
+      const KDL::Vector origin = T * segment.getJoint().JointOrigin();
+      g->w[j] = Vector3d(axis.x(), axis.y(), axis.z()).normalized();
+      g->r[j] = Vector3d(origin.x(), origin.y(), origin.z());
+      ++j;
+    }
+    const KDL::Frame step = segment.pose(0.0);
+    *length += step.p.Norm();
+    T = T * step;
+  }
+  return ToPose(T);
+}
+
+}  // namespace
+
 bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* g, ClosedFormIkInfo* info,
                       std::string* reason) {
   const int n = static_cast<int>(data.joints.size());
@@ -124,25 +150,8 @@ bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* g, ClosedF
       return false;
     }
   }
-  // Axes and points at q = 0. The chain is still private to the loader here, so evaluating its
-  // segments (which touches KDL's mutable joint caches) is safe.
-  KDL::Frame T = KDL::Frame::Identity();
   double length = 0.0;
-  int j = 0;
-  for (unsigned k = 0; k < data.chain.getNrOfSegments(); ++k) {
-    const KDL::Segment& segment = data.chain.getSegment(k);
-    if (segment.getJoint().getType() != KDL::Joint::Fixed) {
-      const KDL::Vector axis = T.M * segment.getJoint().JointAxis();
-      const KDL::Vector origin = T * segment.getJoint().JointOrigin();
-      g->w[j] = Vector3d(axis.x(), axis.y(), axis.z()).normalized();
-      g->r[j] = Vector3d(origin.x(), origin.y(), origin.z());
-      ++j;
-    }
-    const KDL::Frame step = segment.pose(0.0);
-    length += step.p.Norm();
-    T = T * step;
-  }
-  const Pose X0 = ToPose(T);
+  const Pose X0 = AxesAtZero(data, g, &length);
   const double tol = kDetectRelTolerance * std::max(length, 1e-3);
   const double angle_tol = kDetectRelTolerance;
   const auto& w = g->w;
@@ -259,7 +268,10 @@ void TwoRoots(double A, double B, double C, double R, Angle roots[2]) {
 }
 
 // Up to 8 candidate joint vectors of the closed form for the tip goal (steps 1-5 above). Sets
-// *singular when some branch was dropped at a singularity.
+// *singular when some branch was dropped at a singularity. One function on purpose: the steps
+// nest (2 shoulders x 2 elbows x 2 wrists) and share a dozen quantities computed once per goal;
+// split, each step would take them all as arguments, and the derivation above would no longer
+// read top to bottom beside the code.
 int ClosedFormBranches(const ClosedFormGeometry& g, const Pose& X_goal, double sing_tol,
                        std::array<Vector6d, 8>* out, bool* singular) {
   const auto& w = g.w;

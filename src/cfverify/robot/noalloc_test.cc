@@ -22,15 +22,6 @@ namespace {
 
 using ::cfverify::testing::CountAllocations;
 
-std::vector<double>* g_escape = nullptr;  // keeps the compiler from eliding the allocation
-
-TEST(NoAllocation, CounterSeesAllocations) {
-  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
-  const long n = CountAllocations([] { g_escape = new std::vector<double>(100); });
-  delete g_escape;
-  EXPECT_GE(n, 2);
-}
-
 void ExpectNoAllocation(const RobotModel& model) {
   if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
   RobotWorkspace ws(model);

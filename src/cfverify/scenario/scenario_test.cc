@@ -1,5 +1,4 @@
 #include "cfverify/scenario/scenario.h"
-#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/testing.h"
 #include "cfverify/robot/kinematics.h"
 

@@ -2,7 +2,7 @@
 # run, and the result directory (docs/verification.md).
 cfverify_add_library(verify
   SOURCES verify.cc result_dir.cc checkpoint.cc scenario_problem.cc
-  PUBLIC_DEPS cfverify::graph cfverify::scenario cfverify::control cfverify::robot
+  PUBLIC_DEPS cfverify::generation cfverify::graph cfverify::scenario cfverify::control cfverify::robot
               cfverify::contact cfverify::io cfverify::common
   PRIVATE_DEPS TBB::tbb)
 

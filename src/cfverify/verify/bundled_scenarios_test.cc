@@ -66,11 +66,7 @@ TEST_P(BundledScenario, EveryWitnessCsvReplays) {
   const fs::path file = RepositoryDataDir() / "scenarios" / (GetParam() + ".yaml");
   std::ostringstream log;
   const LoadedScenario l = LoadScenarioForVerification(file, log);
-  VerifyOptions options;
-  options.mode = ParseMode(l.scenario.verify.mode);
-  options.samples = l.scenario.verify.samples;
-  options.seed = l.scenario.verify.seed;
-  options.start = l.scenario.verify.start;
+  VerifyOptions options = VerifyOptionsOf(l.scenario.verify);
   const VerifyResult r = Verify(l.problem(), options);
   const fs::path out = fs::temp_directory_path() / ("cfverify_bundled_" + GetParam());
   fs::remove_all(out);

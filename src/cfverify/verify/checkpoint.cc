@@ -18,6 +18,7 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/common/hash.h"
 #include "cfverify/io/atomic_file.h"
 
 namespace cfverify::verify {
@@ -29,29 +30,24 @@ namespace {
 
 // ---- Fingerprint ----
 
-class Fnv1a {
+// FNV-1a of length-prefixed fields ("5:hello"), so that no two inputs run together.
+class Fingerprint {
  public:
   void Add(std::string_view bytes) {
-    AddRaw(std::to_string(bytes.size()));  // length-prefixed: no two inputs run together
-    AddRaw(":");
-    AddRaw(bytes);
+    h_.AddBytes(std::to_string(bytes.size()));
+    h_.AddByte(':');
+    h_.AddBytes(bytes);
   }
   std::string Hex() const {
     char buf[17];
     static constexpr char kDigits[] = "0123456789abcdef";
-    for (int i = 0; i < 16; ++i) buf[i] = kDigits[(h_ >> (60 - 4 * i)) & 0xf];
+    for (int i = 0; i < 16; ++i) buf[i] = kDigits[(h_.value() >> (60 - 4 * i)) & 0xf];
     buf[16] = '\0';
     return buf;
   }
 
  private:
-  void AddRaw(std::string_view bytes) {
-    for (const char c : bytes) {
-      h_ ^= static_cast<unsigned char>(c);
-      h_ *= 0x100000001b3ULL;
-    }
-  }
-  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+  Fnv1aHash h_;
 };
 
 // ---- Writing: a small JSON writer whose doubles round-trip exactly ----
@@ -273,7 +269,7 @@ ArcResult ReadArc(const json& j) {
   a.from = ReadInt32(At(j, "from"));
   a.to = ReadInt32(At(j, "to"));
   a.status = ReadArcStatus(At(j, "status"));
-  a.reason = ReadString(At(j, "reason"));
+  if (!ParseArcReason(ReadString(At(j, "reason")), a)) throw BadRecord{};
   a.message = ReadString(At(j, "message"));
   a.failed_phase = ReadInt32(At(j, "failed_phase"));
   const json& phase_steps = At(j, "phase_steps");
@@ -320,25 +316,30 @@ std::string HeaderLine(std::string_view fingerprint) {
 }  // namespace
 
 std::string InputFingerprint(std::string_view inputs, const graph::ContactStateGraph& graph,
-                             const VerifyOptions& o) {
-  Fnv1a h;
+                             const VerifyRequest& request) {
+  Fingerprint h;
   h.Add(kCheckpointFormat);
   h.Add(inputs);
   h.Add(graph::GraphToJson(graph).dump());
+  // Every field of the request: a field added to VerifyRequest stops this line compiling until
+  // it is fingerprinted below (or, like threads, shown not to change results).
+  const auto& [mode, start, samples, seed, threads, q_reference, sample_translation,
+               sample_rotation, sample_max_steps] = request;
+  (void)threads;  // never changes a result
   Line opts;
-  opts.Key("mode").String(std::string(ModeName(o.mode)));
-  opts.Key("seed").Raw(std::to_string(o.seed));
-  opts.Key("samples").Int(o.samples);
-  opts.Key("start").Raw(o.start ? std::to_string(*o.start) : std::string("null"));
+  opts.Key("mode").String(std::string(ModeName(mode)));
+  opts.Key("seed").Raw(std::to_string(seed));
+  opts.Key("samples").Int(samples);
+  opts.Key("start").Raw(start ? std::to_string(*start) : std::string("null"));
   opts.Key("q_reference");
-  if (o.q_reference) {
-    opts.Vector(*o.q_reference);
+  if (q_reference) {
+    opts.Vector(*q_reference);
   } else {
     opts.Raw("null");
   }
-  opts.Key("sample_translation").Double(o.sample_translation);
-  opts.Key("sample_rotation").Double(o.sample_rotation);
-  opts.Key("sample_max_steps").Int(o.sample_max_steps);
+  opts.Key("sample_translation").Double(sample_translation);
+  opts.Key("sample_rotation").Double(sample_rotation);
+  opts.Key("sample_max_steps").Int(sample_max_steps);
   h.Add(opts.Finish());
   return h.Hex();
 }
@@ -372,7 +373,7 @@ std::string ArcRecordLine(const ArcResult& a) {
   l.Key("from").Int(a.from);
   l.Key("to").Int(a.to);
   l.Key("status").String(std::string(ArcStatusName(a.status)));
-  l.Key("reason").String(a.reason);
+  l.Key("reason").String(std::string(ArcReasonName(a)));
   l.Key("message").String(a.message);
   l.Key("failed_phase").Int(a.failed_phase);
   l.Key("phase_steps")

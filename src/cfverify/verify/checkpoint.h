@@ -27,11 +27,10 @@ inline constexpr std::string_view kCheckpointFormat = "cfverify.checkpoint/1";
 inline constexpr std::string_view kCheckpointFileName = ".cfverify-checkpoint.jsonl";
 
 // 16 hex digits: a stable 64-bit hash (FNV-1a) of `inputs` (the bytes of the input files, as
-// the caller chooses them), of the graph's canonical JSON (graph::GraphToJson) and of the
-// options that change results: mode, seed, samples, start, q_reference and the sampling
-// settings. Not of threads or the callbacks.
+// the caller chooses them), of the graph's canonical JSON (graph::GraphToJson) and of every
+// field of the request but threads. Not of the callbacks (VerifyOptions beyond the request).
 std::string InputFingerprint(std::string_view inputs, const graph::ContactStateGraph& graph,
-                             const VerifyOptions& options);
+                             const VerifyRequest& request);
 
 // One journal line (JSON, '\n'-terminated) of a node result as the node check returns it, or of
 // an arc result as Verify keeps it. Doubles are written in shortest round-trip form (non-finite

@@ -128,6 +128,7 @@ void ExpectSameArc(const ArcResult& a, const ArcResult& b, bool timings = true) 
   EXPECT_EQ(a.to, b.to);
   EXPECT_EQ(a.status, b.status) << what;
   EXPECT_EQ(a.reason, b.reason) << what;
+  EXPECT_EQ(a.motion, b.motion) << what;
   EXPECT_EQ(a.message, b.message) << what;
   EXPECT_EQ(a.failed_phase, b.failed_phase) << what;
   EXPECT_EQ(a.phase_steps, b.phase_steps) << what;

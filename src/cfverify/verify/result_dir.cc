@@ -1,15 +1,21 @@
-// The result directory of `cfverify verify` (docs/verification.md): result.json, graph.dot,
-// graph.svg and one CSV per feasible arc, staged in a fresh folder and moved into place.
+// The result of a verification as documents (result.json, the witness CSVs, graph.dot, the
+// summary) and as a result directory, staged in a fresh folder and moved into place
+// (docs/verification.md).
 #include <unistd.h>
+#include <algorithm>
+#include <charconv>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <set>
+#include <string_view>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/contact/contact_json.h"
 #include "cfverify/graph/graph_dot.h"
 #include "cfverify/io/atomic_file.h"
 #include "cfverify/verify/verify.h"
@@ -17,6 +23,7 @@
 namespace cfverify::verify {
 
 namespace fs = std::filesystem;
+using Eigen::VectorXd;
 
 std::string ResultToDot(const graph::ContactStateGraph& graph, const VerifyResult& result) {
   graph::DotStyle style;
@@ -56,6 +63,22 @@ std::string ResultToDot(const graph::ContactStateGraph& graph, const VerifyResul
   return graph::GraphToDot(graph, style);
 }
 
+std::string StagingFolderName(long pid, std::uint32_t number) {
+  return StrCat(".tmp-", pid, "-", number);
+}
+
+bool IsStagingFolderName(std::string_view name) {
+  if (!name.starts_with(".tmp-")) return false;
+  name.remove_prefix(5);
+  const size_t dash = name.find('-');
+  auto digits = [](std::string_view s) {
+    return !s.empty() &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  return dash != std::string_view::npos && digits(name.substr(0, dash)) &&
+         digits(name.substr(dash + 1));
+}
+
 std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
                                               const graph::ContactStateGraph& graph,
                                               const VerifyResult& result) {
@@ -68,8 +91,7 @@ std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
   }
   // A fresh staging folder inside out_dir (same file system: the moves are renames).
   std::random_device rd;
-  const fs::path staging =
-      out_dir / StrCat(".tmp-", ::getpid(), "-", std::to_string(rd() & 0xffffffu));
+  const fs::path staging = out_dir / StagingFolderName(::getpid(), rd() & 0xffffffu);
   fs::create_directory(staging, ec);
   if (ec) {
     throw Error(ErrorCode::kIoError,
@@ -114,6 +136,155 @@ std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
   }
   fs::remove_all(staging, ec);
   return warnings;
+}
+
+// ---- Documents: result.json, the witness CSVs, the summary ----
+
+namespace {
+
+nlohmann::json VectorJson(const VectorXd& q) {
+  if (q.size() == 0) return nullptr;
+  return std::vector<double>(q.data(), q.data() + q.size());
+}
+
+void AppendNumber(std::string& out, double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+}  // namespace
+
+std::string ArcCsvName(int from, int to) { return StrCat("arcs/arc_", from, "_", to, ".csv"); }
+
+std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajectory,
+                          const std::vector<std::string>& joint_names) {
+  std::string out = "step,phase";
+  for (const std::string& n : joint_names) out += "," + n;
+  out += ",cf\n";
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const control::TrajectoryPoint& p = trajectory[i];
+    out += std::to_string(i);
+    out += ',';
+    out += std::to_string(p.phase);
+    for (Eigen::Index j = 0; j < p.q.size(); ++j) {
+      out += ',';
+      AppendNumber(out, p.q[j]);
+    }
+    out += ",\"";
+    out += p.cf.ToString();
+    out += "\"\n";
+  }
+  return out;
+}
+
+nlohmann::json ResultToJson(const VerifyResult& r) {
+  nlohmann::json nodes = nlohmann::json::array();
+  std::map<std::string, int> node_reasons, arc_reasons;
+  int feasible_nodes = 0;
+  for (const NodeResult& n : r.nodes) {
+    nodes.push_back({{"id", n.id},
+                     {"cf", contact::ContactFormationToJson(n.cf)},
+                     {"feasible", n.feasible},
+                     {"reason", NodeReasonName(n.reason)},
+                     {"message", n.message},
+                     {"q", VectorJson(n.q)},
+                     {"config", PoseToJson(n.X_BA)},
+                     {"sample", n.sample},
+                     {"samples_tried", n.samples_tried},
+                     {"ik_solutions", n.ik_solutions},
+                     {"usable_solutions", static_cast<int>(n.candidates.size())}});
+    if (n.feasible) {
+      ++feasible_nodes;
+    } else {
+      ++node_reasons[std::string(NodeReasonName(n.reason))];
+    }
+  }
+  nlohmann::json arcs = nlohmann::json::array();
+  int counts[3] = {0, 0, 0};
+  for (const ArcResult& a : r.arcs) {
+    ++counts[static_cast<int>(a.status)];
+    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[std::string(ArcReasonName(a))];
+    arcs.push_back(
+        {{"from", a.from},
+         {"to", a.to},
+         {"status", ArcStatusName(a.status)},
+         {"reason", ArcReasonName(a)},
+         {"message", a.message},
+         {"trajectory", a.status == ArcStatus::kFeasible ? nlohmann::json(ArcCsvName(a.from, a.to))
+                                                         : nlohmann::json()},
+         {"steps", a.steps},
+         {"phase_steps", a.phase_steps},
+         {"failed_phase", a.failed_phase},
+         {"escapes", a.escapes}});
+  }
+  nlohmann::json reachable_arcs = nlohmann::json::array();
+  for (const auto& [f, t] : r.reachable_arcs) reachable_arcs.push_back({{"from", f}, {"to", t}});
+  return {{"format", "cfverify.result/1"},
+          {"mode", ModeName(r.mode)},
+          {"seed", r.seed},
+          {"samples", r.samples},
+          {"joints", r.joint_names},
+          {"start", r.start ? nlohmann::json(*r.start) : nlohmann::json()},
+          {"nodes", nodes},
+          {"arcs", arcs},
+          {"reachable", {{"nodes", r.reachable_nodes}, {"arcs", reachable_arcs}}},
+          {"counts",
+           {{"nodes", r.nodes.size()},
+            {"feasible_nodes", feasible_nodes},
+            {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
+            {"arcs", r.arcs.size()},
+            {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
+            {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
+            {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
+            {"reachable_nodes", r.reachable_nodes.size()},
+            {"reachable_arcs", r.reachable_arcs.size()}}},
+          {"reasons", {{"nodes", node_reasons}, {"arcs", arc_reasons}}}};
+}
+
+std::string Summary(const VerifyResult& r) {
+  int feasible_nodes = 0;
+  std::map<std::string, int> node_reasons, arc_reasons;
+  int counts[3] = {0, 0, 0};
+  std::vector<double> node_times, arc_times;
+  for (const NodeResult& n : r.nodes) {
+    node_times.push_back(n.seconds);
+    if (n.feasible) {
+      ++feasible_nodes;
+    } else {
+      ++node_reasons[std::string(NodeReasonName(n.reason))];
+    }
+  }
+  for (const ArcResult& a : r.arcs) {
+    ++counts[static_cast<int>(a.status)];
+    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[std::string(ArcReasonName(a))];
+    if (a.status != ArcStatus::kUnchecked && a.reason != ArcReason::kInfeasibleNode) {
+      arc_times.push_back(a.seconds);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto histogram = [](const std::map<std::string, int>& h) {
+    std::string s;
+    for (const auto& [what, count] : h) s += StrCat(s.empty() ? "" : ", ", what, " ", count);
+    return s.empty() ? std::string("none") : s;
+  };
+  std::ostringstream out;
+  out.precision(3);
+  out << "nodes: " << r.nodes.size() << ", feasible " << feasible_nodes << ", infeasible "
+      << r.nodes.size() - feasible_nodes << " (" << histogram(node_reasons) << ")\n";
+  out << "arcs: " << r.arcs.size() << ", feasible " << counts[1] << ", infeasible " << counts[2]
+      << " (" << histogram(arc_reasons) << "), unchecked " << counts[0] << "\n";
+  out << "start: " << (r.start ? std::to_string(*r.start) : std::string("none (no feasible node)"))
+      << "; reachable subgraph: " << r.reachable_nodes.size() << " nodes, "
+      << r.reachable_arcs.size() << " arcs (" << ModeName(r.mode) << " mode)\n";
+  out << "time: " << r.seconds << " s (node checks " << r.node_seconds << " s, median "
+      << median(node_times) * 1e3 << " ms; arc checks " << r.arc_seconds << " s, median "
+      << median(arc_times) * 1e3 << " ms)\n";
+  return out.str();
 }
 
 }  // namespace cfverify::verify

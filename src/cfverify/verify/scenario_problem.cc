@@ -6,6 +6,25 @@
 
 namespace cfverify::verify {
 
+VerifyOptions VerifyOptionsOf(const scenario::VerifySpec& spec) {
+  VerifyOptions o;
+  o.mode = ParseMode(spec.mode);
+  o.start = spec.start;
+  o.samples = spec.samples;
+  o.seed = spec.seed;
+  o.threads = spec.threads;
+  return o;
+}
+
+graph::GenerationOptions GenerationOptionsOf(const scenario::Scenario& s) {
+  graph::GenerationOptions o;
+  o.seeds_X_BA = s.graph.generate->seeds_X_BA;
+  o.auto_seeds = s.graph.generate->auto_seeds;
+  o.seed = s.verify.seed;
+  o.threads = s.verify.threads;
+  return o;
+}
+
 LoadedScenario LoadScenarioForVerification(const std::filesystem::path& path, std::ostream& log) {
   LoadedScenario l;
   l.scenario = scenario::LoadScenario(path);
@@ -23,14 +42,8 @@ LoadedScenario LoadScenarioForVerification(const std::filesystem::path& path, st
         graph::ValidateGraph(l.graph, *l.models.a, *l.models.b, options);
     for (const std::string& w : report.warnings) log << "warning: " << w << "\n";
   } else {
-    const scenario::GenerateSpec& spec = *l.scenario.graph.generate;
-    graph::GenerationOptions options;
-    options.seeds_X_BA = spec.seeds_X_BA;
-    options.auto_seeds = spec.auto_seeds;
-    options.seed = l.scenario.verify.seed;
-    options.threads = l.scenario.verify.threads;
     log << "generating the contact state graph...\n";
-    l.graph = graph::GenerateGraph(*l.models.free, options);
+    l.graph = graph::GenerateGraph(*l.models.free, GenerationOptionsOf(l.scenario));
   }
   return l;
 }

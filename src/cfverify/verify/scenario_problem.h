@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "cfverify/graph/contact_state_graph.h"
+#include "cfverify/graph/generation.h"
 #include "cfverify/scenario/scenario.h"
 #include "cfverify/verify/verify.h"
 
@@ -19,6 +20,15 @@ struct LoadedScenario {
 
   Problem problem() const { return {models.held.get(), models.free.get(), &graph}; }
 };
+
+// The scenario's verification settings (mode, start, samples, seed, threads) as the request
+// of Verify; the caller adds callbacks and checkpoints. Throws Error(kInvalidArgument) for an
+// unknown mode.
+VerifyOptions VerifyOptionsOf(const scenario::VerifySpec& spec);
+
+// The scenario's generation settings (graph.generate's seeds; verify.seed and verify.threads)
+// as the options of GenerateGraph. The scenario must say how to generate its graph.
+graph::GenerationOptions GenerationOptionsOf(const scenario::Scenario& s);
 
 // Loads the scenario (which must have a robot), builds its models and reads and validates its
 // graph file, or generates the graph (progress and warnings on `log`).

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -11,7 +10,6 @@
 #include <numbers>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -22,7 +20,6 @@
 #include "cfverify/common/parallel.h"
 #include "cfverify/common/random.h"
 #include "cfverify/contact/contact_detector.h"
-#include "cfverify/contact/contact_json.h"
 #include "cfverify/robot/collision.h"
 #include "cfverify/robot/ik.h"
 #include "cfverify/robot/kinematics.h"
@@ -74,6 +71,37 @@ std::string_view ArcStatusName(ArcStatus status) {
   return "?";
 }
 
+std::string_view ArcReasonName(const ArcResult& arc) {
+  switch (arc.reason) {
+    case ArcReason::kNone:
+      return "";
+    case ArcReason::kInfeasibleNode:
+      return "infeasible_node";
+    case ArcReason::kInvalidRequest:
+      return "invalid_request";
+    case ArcReason::kMotionFailed:
+      return control::MotionStatusName(arc.motion);
+  }
+  return "?";
+}
+
+bool ParseArcReason(std::string_view name, ArcResult& arc) {
+  arc.motion = control::MotionStatus::kSuccess;
+  for (const ArcReason r :
+       {ArcReason::kNone, ArcReason::kInfeasibleNode, ArcReason::kInvalidRequest}) {
+    arc.reason = r;
+    if (ArcReasonName(arc) == name) return true;
+  }
+  arc.reason = ArcReason::kMotionFailed;
+  for (int s = 1; s <= static_cast<int>(control::MotionStatus::kInvalidStart); ++s) {
+    arc.motion = static_cast<control::MotionStatus>(s);
+    if (ArcReasonName(arc) == name) return true;
+  }
+  arc.reason = ArcReason::kNone;
+  arc.motion = control::MotionStatus::kSuccess;
+  return false;
+}
+
 namespace {
 
 constexpr std::uint64_t kNodeSalt = 0x6e6f64652d636865ULL;  // node checks' own seed stream
@@ -90,7 +118,7 @@ struct ThreadWorkspace {
   robot::RobotWorkspace robot_ws;
   robot::CollisionWorkspace collision_ws;
   std::unique_ptr<ControllerWorkspace> held_ws, free_ws;
-  robot::Jacobian6Xd J;
+  robot::Jacobian6Xd J, Js;
 
   ControllerWorkspace& Held(const Problem& p) {
     if (!held_ws) held_ws = std::make_unique<ControllerWorkspace>(*p.held);
@@ -131,11 +159,8 @@ Envelope ComputeEnvelope(const ControllerModel& held) {
 // The smallest singular value of the scaled Jacobian of A's reference frame (docs/control.md).
 double SigmaMin(const ControllerModel& held, ThreadWorkspace& tws, const VectorXd& q) {
   robot::ComputeJacobian(held.robot(), tws.robot_ws, q, held.X_tip_C(), &tws.J);
-  robot::Jacobian6Xd Js = tws.J;
-  Js.topRows<3>() /= held.params().arm_length;
-  const Eigen::Matrix<double, 6, 6> JJt = Js * Js.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(JJt, Eigen::EigenvaluesOnly);
-  return std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  control::Matrix6d JsJst;
+  return control::ScaledJacobianSigmaMin(tws.J, held.params().arm_length, &tws.Js, &JsJst);
 }
 
 std::string DescribeCollision(const robot::CollisionScene& scene, const robot::BodyPair& pair) {
@@ -281,9 +306,7 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
       control::MotionTask task;
       task.constraining = r.cf;
       task.goal_points = control::PoseGoalPoints(free, free.X_WB() * X_BA_goal);
-      task.end = control::MotionEnd::kRelaxationConfiguration;
-      task.check_cf = true;
-      task.target_cf = r.cf;
+      task.end = control::RelaxationConfigurationReached{{}, r.cf};
       task.max_steps = options.sample_max_steps;
       task.escapes = false;
       control::MotionState state;
@@ -347,13 +370,6 @@ void CheckProblem(const Problem& p) {
   if (p.free != nullptr && p.free->held()) {
     throw Error(ErrorCode::kInvalidArgument, "verify: the sampling model must be a free-A model");
   }
-}
-
-int IndexOfId(const graph::ContactStateGraph& g, int id) {
-  for (size_t i = 0; i < g.nodes.size(); ++i) {
-    if (g.nodes[i].id == id) return static_cast<int>(i);
-  }
-  return -1;
 }
 
 VectorXd MiddleOfRanges(const robot::RobotModel& robot) {
@@ -438,7 +454,7 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
   CheckProblem(p);
   const graph::ContactStateGraph& g = *p.graph;
   const robot::RobotModel& robot = p.held->robot();
-  if (options.start && IndexOfId(g, *options.start) < 0) {
+  if (options.start && g.IndexOfId(*options.start) < 0) {
     throw Error(ErrorCode::kInvalidArgument,
                 StrCat("verify: the start node ", *options.start, " is not in the graph"));
   }
@@ -473,7 +489,7 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
   // The start node: given, else the free state if feasible, else the lowest-id feasible node.
   std::optional<int> start_index;
   if (options.start) {
-    const int i = IndexOfId(g, *options.start);
+    const int i = g.IndexOfId(*options.start);
     if (nodes[i].feasible) start_index = i;
   } else {
     for (size_t i = 0; i < nodes.size(); ++i) {
@@ -513,10 +529,6 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
 
 }  // namespace
 
-std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return SplitMix64(SplitMix64(SplitMix64(seed) ^ a) ^ b);
-}
-
 std::vector<NodeResult> CheckNodes(const Problem& problem, const VerifyOptions& options,
                                    std::optional<int>* start) {
   return CheckNodesImpl(problem, options, start, nullptr);
@@ -531,7 +543,7 @@ ArcResult CheckArc(const Problem& p, ControllerWorkspace& ws, const NodeResult& 
   if (!from.feasible || !to.feasible) {
     const NodeResult& bad = from.feasible ? to : from;
     r.status = ArcStatus::kInfeasible;
-    r.reason = "infeasible_node";
+    r.reason = ArcReason::kInfeasibleNode;
     r.message = StrCat("node ", bad.id, " is infeasible (", NodeReasonName(bad.reason), ")");
     return r;
   }
@@ -554,16 +566,112 @@ ArcResult CheckArc(const Problem& p, ControllerWorkspace& ws, const NodeResult& 
       r.status = ArcStatus::kFeasible;
     } else {
       r.status = ArcStatus::kInfeasible;
-      r.reason = std::string(control::MotionStatusName(rr.status));
+      r.reason = ArcReason::kMotionFailed;
+      r.motion = rr.status;
     }
   } catch (const Error& e) {
     r.status = ArcStatus::kInfeasible;
-    r.reason = "invalid_request";
+    r.reason = ArcReason::kInvalidRequest;
     r.message = e.what();
   }
   r.seconds = Seconds(t0);
   return r;
 }
+
+namespace {
+
+// The graph's arcs by node index: their ends, and the arcs incident to each node.
+struct ArcIndex {
+  std::vector<int> from, to;
+  std::vector<std::vector<int>> incident;
+};
+
+ArcIndex IndexArcs(const graph::ContactStateGraph& g) {
+  ArcIndex x;
+  x.from.resize(g.arcs.size());
+  x.to.resize(g.arcs.size());
+  x.incident.resize(g.nodes.size());
+  for (size_t k = 0; k < g.arcs.size(); ++k) {
+    x.from[k] = g.IndexOfId(g.arcs[k].from);
+    x.to[k] = g.IndexOfId(g.arcs[k].to);
+    if (x.from[k] < 0 || x.to[k] < 0) {
+      throw Error(ErrorCode::kInvalidGraph, StrCat("verify: arc ", g.arcs[k].from, " -> ",
+                                                   g.arcs[k].to, " names a node not in the graph"));
+    }
+    x.incident[x.from[k]].push_back(static_cast<int>(k));
+    x.incident[x.to[k]].push_back(static_cast<int>(k));
+  }
+  return x;
+}
+
+// Feasibility-Check (paper, section VII): from each reached state, every arc to a feasible
+// neighbour not yet labelled is checked (from its more constrained end, whichever end the
+// traversal stands on); a feasible one labels the arc and the neighbour is reached. The arcs of
+// one wave are checked in parallel by `check_batch`; each check depends only on its two nodes,
+// so the labels are those of the recursive formulation.
+template <typename CheckBatch>
+void Traverse(const ArcIndex& x, int start_index, std::vector<ArcResult>& arcs, Progress& progress,
+              CheckBatch&& check_batch) {
+  std::vector<char> reached(x.incident.size(), 0);
+  reached[start_index] = 1;
+  std::vector<int> frontier{start_index};
+  int total = 0;
+  while (!frontier.empty()) {
+    std::set<int> wave;
+    for (int n : frontier) {
+      for (int k : x.incident[n]) {
+        if (arcs[k].status == ArcStatus::kUnchecked) wave.insert(k);
+      }
+    }
+    const std::vector<int> batch(wave.begin(), wave.end());
+    total += static_cast<int>(batch.size());
+    progress.AddArcs(total);
+    check_batch(batch);
+    std::vector<int> next;
+    for (int k : batch) {
+      if (arcs[k].status != ArcStatus::kFeasible) continue;
+      for (int n : {x.from[k], x.to[k]}) {
+        if (!reached[n]) {
+          reached[n] = 1;
+          next.push_back(n);
+        }
+      }
+    }
+    std::sort(next.begin(), next.end());
+    frontier = std::move(next);
+  }
+}
+
+// The reachable subgraph: the start's component over feasible arcs, sorted.
+void CollectReachable(const ArcIndex& x, int start_index, VerifyResult& result) {
+  std::vector<char> reached(x.incident.size(), 0);
+  std::vector<int> stack{start_index};
+  reached[start_index] = 1;
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    for (int k : x.incident[n]) {
+      if (result.arcs[k].status != ArcStatus::kFeasible) continue;
+      const int m = x.from[k] == n ? x.to[k] : x.from[k];
+      if (!reached[m]) {
+        reached[m] = 1;
+        stack.push_back(m);
+      }
+    }
+  }
+  for (size_t i = 0; i < reached.size(); ++i) {
+    if (reached[i]) result.reachable_nodes.push_back(result.nodes[i].id);
+  }
+  for (size_t k = 0; k < result.arcs.size(); ++k) {
+    if (result.arcs[k].status == ArcStatus::kFeasible && reached[x.from[k]]) {
+      result.reachable_arcs.emplace_back(result.arcs[k].from, result.arcs[k].to);
+    }
+  }
+  std::sort(result.reachable_nodes.begin(), result.reachable_nodes.end());
+  std::sort(result.reachable_arcs.begin(), result.reachable_arcs.end());
+}
+
+}  // namespace
 
 VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -575,35 +683,26 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
   result.samples = options.samples;
   for (const robot::JointInfo& j : p.held->robot().joints()) result.joint_names.push_back(j.name);
 
+  // Nodes.
   Progress progress(options, static_cast<int>(g.nodes.size()), 0);
   result.nodes = CheckNodesImpl(p, options, &result.start, &progress, &result.nodes_restored);
   result.node_seconds = Seconds(t0);
   const auto t_arcs = std::chrono::steady_clock::now();
 
-  // Arcs: ends by index; an arc with an infeasible end is infeasible without a motion.
-  const size_t num_arcs = g.arcs.size();
-  std::vector<int> from_index(num_arcs), to_index(num_arcs);
-  std::vector<std::vector<int>> incident(g.nodes.size());
-  result.arcs.resize(num_arcs);
-  for (size_t k = 0; k < num_arcs; ++k) {
-    from_index[k] = IndexOfId(g, g.arcs[k].from);
-    to_index[k] = IndexOfId(g, g.arcs[k].to);
-    if (from_index[k] < 0 || to_index[k] < 0) {
-      throw Error(ErrorCode::kInvalidGraph, StrCat("verify: arc ", g.arcs[k].from, " -> ",
-                                                   g.arcs[k].to, " names a node not in the graph"));
-    }
+  // Arcs: an arc with an infeasible end is infeasible without a motion.
+  const ArcIndex x = IndexArcs(g);
+  result.arcs.resize(g.arcs.size());
+  for (size_t k = 0; k < g.arcs.size(); ++k) {
     ArcResult& a = result.arcs[k];
     a.from = g.arcs[k].from;
     a.to = g.arcs[k].to;
-    const NodeResult &f = result.nodes[from_index[k]], &t = result.nodes[to_index[k]];
+    const NodeResult &f = result.nodes[x.from[k]], &t = result.nodes[x.to[k]];
     if (!f.feasible || !t.feasible) {
       const NodeResult& bad = f.feasible ? t : f;
       a.status = ArcStatus::kInfeasible;
-      a.reason = "infeasible_node";
+      a.reason = ArcReason::kInfeasibleNode;
       a.message = StrCat("node ", bad.id, " is infeasible (", NodeReasonName(bad.reason), ")");
     }
-    incident[from_index[k]].push_back(static_cast<int>(k));
-    incident[to_index[k]].push_back(static_cast<int>(k));
   }
   Hooks hooks(options);
   auto check_batch = [&](const std::vector<int>& batch) {
@@ -621,8 +720,8 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
     }
     ParallelFor(p, Threads(options), todo.size(), [&](size_t i, ThreadWorkspace& ws) {
       const int k = todo[i];
-      result.arcs[k] = CheckArc(p, ws.Held(p), result.nodes[from_index[k]],
-                                result.nodes[to_index[k]], options.seed);
+      result.arcs[k] =
+          CheckArc(p, ws.Held(p), result.nodes[x.from[k]], result.nodes[x.to[k]], options.seed);
       // Only witnesses are kept.
       if (result.arcs[k].status != ArcStatus::kFeasible) {
         result.arcs[k].trajectory = std::vector<control::TrajectoryPoint>();
@@ -631,232 +730,23 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
       progress.Arc();
     });
   };
-  const int start_index = result.start ? IndexOfId(g, *result.start) : -1;
+  const int start_index = result.start ? g.IndexOfId(*result.start) : -1;
   const bool start_ok = start_index >= 0 && result.nodes[start_index].feasible;
-
   if (options.mode == Mode::kParallel) {
     std::vector<int> batch;
-    for (size_t k = 0; k < num_arcs; ++k) {
+    for (size_t k = 0; k < result.arcs.size(); ++k) {
       if (result.arcs[k].status == ArcStatus::kUnchecked) batch.push_back(static_cast<int>(k));
     }
     progress.AddArcs(static_cast<int>(batch.size()));
     check_batch(batch);
   } else if (start_ok) {
-    // Feasibility-Check (paper, section VII): from each reached state, every arc to a feasible
-    // neighbour not yet labelled is checked (from its more constrained end, whichever end the
-    // traversal stands on); a feasible one labels the arc and the neighbour is reached. The
-    // arcs of one wave are checked in parallel; each check depends only on its two nodes, so
-    // the labels are those of the recursive formulation.
-    std::vector<char> reached(g.nodes.size(), 0);
-    reached[start_index] = 1;
-    std::vector<int> frontier{start_index};
-    int total = 0;
-    while (!frontier.empty()) {
-      std::set<int> wave;
-      for (int n : frontier) {
-        for (int k : incident[n]) {
-          if (result.arcs[k].status == ArcStatus::kUnchecked) wave.insert(k);
-        }
-      }
-      const std::vector<int> batch(wave.begin(), wave.end());
-      total += static_cast<int>(batch.size());
-      progress.AddArcs(total);
-      check_batch(batch);
-      std::vector<int> next;
-      for (int k : batch) {
-        if (result.arcs[k].status != ArcStatus::kFeasible) continue;
-        for (int n : {from_index[k], to_index[k]}) {
-          if (!reached[n]) {
-            reached[n] = 1;
-            next.push_back(n);
-          }
-        }
-      }
-      std::sort(next.begin(), next.end());
-      frontier = std::move(next);
-    }
+    Traverse(x, start_index, result.arcs, progress, check_batch);
   }
 
-  // The reachable subgraph: the start's component over feasible arcs.
-  if (start_ok) {
-    std::vector<char> reached(g.nodes.size(), 0);
-    std::vector<int> stack{start_index};
-    reached[start_index] = 1;
-    while (!stack.empty()) {
-      const int n = stack.back();
-      stack.pop_back();
-      for (int k : incident[n]) {
-        if (result.arcs[k].status != ArcStatus::kFeasible) continue;
-        const int m = from_index[k] == n ? to_index[k] : from_index[k];
-        if (!reached[m]) {
-          reached[m] = 1;
-          stack.push_back(m);
-        }
-      }
-    }
-    for (size_t i = 0; i < g.nodes.size(); ++i) {
-      if (reached[i]) result.reachable_nodes.push_back(result.nodes[i].id);
-    }
-    for (size_t k = 0; k < num_arcs; ++k) {
-      if (result.arcs[k].status == ArcStatus::kFeasible && reached[from_index[k]]) {
-        result.reachable_arcs.emplace_back(result.arcs[k].from, result.arcs[k].to);
-      }
-    }
-    std::sort(result.reachable_nodes.begin(), result.reachable_nodes.end());
-    std::sort(result.reachable_arcs.begin(), result.reachable_arcs.end());
-  }
+  if (start_ok) CollectReachable(x, start_index, result);
   result.arc_seconds = Seconds(t_arcs);
   result.seconds = Seconds(t0);
   return result;
-}
-
-// ---- Output ----
-
-namespace {
-
-nlohmann::json VectorJson(const VectorXd& q) {
-  if (q.size() == 0) return nullptr;
-  return std::vector<double>(q.data(), q.data() + q.size());
-}
-
-void AppendNumber(std::string& out, double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, res.ptr);
-}
-
-}  // namespace
-
-std::string ArcCsvName(int from, int to) { return StrCat("arcs/arc_", from, "_", to, ".csv"); }
-
-std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajectory,
-                          const std::vector<std::string>& joint_names) {
-  std::string out = "step,phase";
-  for (const std::string& n : joint_names) out += "," + n;
-  out += ",cf\n";
-  for (size_t i = 0; i < trajectory.size(); ++i) {
-    const control::TrajectoryPoint& p = trajectory[i];
-    out += std::to_string(i);
-    out += ',';
-    out += std::to_string(p.phase);
-    for (Eigen::Index j = 0; j < p.q.size(); ++j) {
-      out += ',';
-      AppendNumber(out, p.q[j]);
-    }
-    out += ",\"";
-    out += p.cf.ToString();
-    out += "\"\n";
-  }
-  return out;
-}
-
-nlohmann::json ResultToJson(const VerifyResult& r) {
-  nlohmann::json nodes = nlohmann::json::array();
-  std::map<std::string, int> node_reasons, arc_reasons;
-  int feasible_nodes = 0;
-  for (const NodeResult& n : r.nodes) {
-    nodes.push_back({{"id", n.id},
-                     {"cf", contact::ContactFormationToJson(n.cf)},
-                     {"feasible", n.feasible},
-                     {"reason", NodeReasonName(n.reason)},
-                     {"message", n.message},
-                     {"q", VectorJson(n.q)},
-                     {"config", PoseToJson(n.X_BA)},
-                     {"sample", n.sample},
-                     {"samples_tried", n.samples_tried},
-                     {"ik_solutions", n.ik_solutions},
-                     {"usable_solutions", static_cast<int>(n.candidates.size())}});
-    if (n.feasible) {
-      ++feasible_nodes;
-    } else {
-      ++node_reasons[std::string(NodeReasonName(n.reason))];
-    }
-  }
-  nlohmann::json arcs = nlohmann::json::array();
-  int counts[3] = {0, 0, 0};
-  for (const ArcResult& a : r.arcs) {
-    ++counts[static_cast<int>(a.status)];
-    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[a.reason];
-    arcs.push_back(
-        {{"from", a.from},
-         {"to", a.to},
-         {"status", ArcStatusName(a.status)},
-         {"reason", a.reason},
-         {"message", a.message},
-         {"trajectory", a.status == ArcStatus::kFeasible ? nlohmann::json(ArcCsvName(a.from, a.to))
-                                                         : nlohmann::json()},
-         {"steps", a.steps},
-         {"phase_steps", a.phase_steps},
-         {"failed_phase", a.failed_phase},
-         {"escapes", a.escapes}});
-  }
-  nlohmann::json reachable_arcs = nlohmann::json::array();
-  for (const auto& [f, t] : r.reachable_arcs) reachable_arcs.push_back({{"from", f}, {"to", t}});
-  return {{"format", "cfverify.result/1"},
-          {"mode", ModeName(r.mode)},
-          {"seed", r.seed},
-          {"samples", r.samples},
-          {"joints", r.joint_names},
-          {"start", r.start ? nlohmann::json(*r.start) : nlohmann::json()},
-          {"nodes", nodes},
-          {"arcs", arcs},
-          {"reachable", {{"nodes", r.reachable_nodes}, {"arcs", reachable_arcs}}},
-          {"counts",
-           {{"nodes", r.nodes.size()},
-            {"feasible_nodes", feasible_nodes},
-            {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
-            {"arcs", r.arcs.size()},
-            {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
-            {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
-            {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
-            {"reachable_nodes", r.reachable_nodes.size()},
-            {"reachable_arcs", r.reachable_arcs.size()}}},
-          {"reasons", {{"nodes", node_reasons}, {"arcs", arc_reasons}}}};
-}
-
-std::string Summary(const VerifyResult& r) {
-  int feasible_nodes = 0;
-  std::map<std::string, int> node_reasons, arc_reasons;
-  int counts[3] = {0, 0, 0};
-  std::vector<double> node_times, arc_times;
-  for (const NodeResult& n : r.nodes) {
-    node_times.push_back(n.seconds);
-    if (n.feasible) {
-      ++feasible_nodes;
-    } else {
-      ++node_reasons[std::string(NodeReasonName(n.reason))];
-    }
-  }
-  for (const ArcResult& a : r.arcs) {
-    ++counts[static_cast<int>(a.status)];
-    if (a.status == ArcStatus::kInfeasible) ++arc_reasons[a.reason];
-    if (a.status != ArcStatus::kUnchecked && a.reason != "infeasible_node") {
-      arc_times.push_back(a.seconds);
-    }
-  }
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  auto histogram = [](const std::map<std::string, int>& h) {
-    std::string s;
-    for (const auto& [what, count] : h) s += StrCat(s.empty() ? "" : ", ", what, " ", count);
-    return s.empty() ? std::string("none") : s;
-  };
-  std::ostringstream out;
-  out.precision(3);
-  out << "nodes: " << r.nodes.size() << ", feasible " << feasible_nodes << ", infeasible "
-      << r.nodes.size() - feasible_nodes << " (" << histogram(node_reasons) << ")\n";
-  out << "arcs: " << r.arcs.size() << ", feasible " << counts[1] << ", infeasible " << counts[2]
-      << " (" << histogram(arc_reasons) << "), unchecked " << counts[0] << "\n";
-  out << "start: " << (r.start ? std::to_string(*r.start) : std::string("none (no feasible node)"))
-      << "; reachable subgraph: " << r.reachable_nodes.size() << " nodes, "
-      << r.reachable_arcs.size() << " arcs (" << ModeName(r.mode) << " mode)\n";
-  out << "time: " << r.seconds << " s (node checks " << r.node_seconds << " s, median "
-      << median(node_times) * 1e3 << " ms; arc checks " << r.arc_seconds << " s, median "
-      << median(arc_times) * 1e3 << " ms)\n";
-  return out.str();
 }
 
 }  // namespace cfverify::verify

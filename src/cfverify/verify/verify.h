@@ -45,7 +45,10 @@ Mode ParseMode(std::string_view name);
 struct NodeResult;
 struct ArcResult;
 
-struct VerifyOptions {
+// What a verification computes: every field but `threads` may change the result, and the
+// checkpoint's fingerprint (InputFingerprint) binds them all, by a structured binding that stops
+// compiling when a field is added and not fingerprinted.
+struct VerifyRequest {
   Mode mode = Mode::kTraversal;
   // Start node id. Default: the node with no contact if the graph has one and it is feasible,
   // else the lowest-id feasible node.
@@ -67,7 +70,11 @@ struct VerifyOptions {
   double sample_translation = 0.0;
   double sample_rotation = 0.35;
   int sample_max_steps = 20000;  // step budget of one sampling motion
+};
 
+// The request, and how a run reports and resumes: callbacks and restored results, none of which
+// changes the result.
+struct VerifyOptions : VerifyRequest {
   // Called after each node check and each arc check (from one thread at a time); may be empty.
   std::function<void(int nodes_done, int nodes_total, int arcs_done, int arcs_total)> progress;
 
@@ -140,13 +147,19 @@ std::vector<NodeResult> CheckNodes(const Problem& problem, const VerifyOptions& 
 enum class ArcStatus : std::uint8_t { kUnchecked, kFeasible, kInfeasible };
 std::string_view ArcStatusName(ArcStatus status);  // "unchecked", "feasible", "infeasible"
 
+// Why an arc is infeasible.
+enum class ArcReason : std::uint8_t {
+  kNone,            // feasible or unchecked
+  kInfeasibleNode,  // an end of the arc is infeasible
+  kInvalidRequest,  // the relaxation rejected the request (the message says why)
+  kMotionFailed,    // the held relaxation failed: ArcResult::motion says how
+};
+
 struct ArcResult {
   int from = -1, to = -1;
   ArcStatus status = ArcStatus::kUnchecked;
-  // Infeasible: control::MotionStatusName of the failed relaxation ("link_collision", ...), or
-  // "infeasible_node" when an end is infeasible, or "invalid_request" when the relaxation
-  // rejected the request (its message says why).
-  std::string reason;
+  ArcReason reason = ArcReason::kNone;
+  control::MotionStatus motion = control::MotionStatus::kSuccess;  // with kMotionFailed
   std::string message;
   int failed_phase = 0;
   std::array<int, 3> phase_steps{};
@@ -159,8 +172,12 @@ struct ArcResult {
   double seconds = 0.0;  // wall time (not in result.json)
 };
 
-// The seed of an arc or node check: a stable 64-bit mix (splitmix64) of its arguments.
-std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0);
+// The stable name of why an arc is infeasible, as result.json writes it: "" (none),
+// "infeasible_node", "invalid_request", or the failed motion's control::MotionStatusName
+// ("link_collision", "singularity", ...).
+std::string_view ArcReasonName(const ArcResult& arc);
+// Sets arc.reason and arc.motion from such a name. Returns false for a name that is none.
+bool ParseArcReason(std::string_view name, ArcResult& arc);
 
 // The held relaxation from `from`'s joint vector to `to`'s (both must be feasible), with a
 // generator seeded by MixSeed(seed, from id, to id). `ws` must be a workspace of problem.held.
@@ -206,6 +223,11 @@ std::string ArcCsvName(int from, int to);
 // The drawing like the paper's Fig. 2: feasible arcs solid, infeasible dashed, unchecked
 // dotted gray, the reachable subgraph bold; infeasible nodes dashed with their reason.
 std::string ResultToDot(const graph::ContactStateGraph& graph, const VerifyResult& result);
+
+// The name of WriteResultDirectory's staging folders, ".tmp-<pid>-<number>", and whether a
+// name is one (what a later run may remove once it holds the folder's lock).
+std::string StagingFolderName(long pid, std::uint32_t number);
+bool IsStagingFolderName(std::string_view name);
 
 // Writes result.json, graph.dot, graph.svg (when GraphViz's `dot` is available; otherwise a
 // warning is returned) and one CSV per feasible arc into `out_dir` (created if missing). Files

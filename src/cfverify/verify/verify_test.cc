@@ -51,8 +51,8 @@ VerifyResult RunVerify(const ControllerModel& held, const ControllerModel* free,
   }
   for (const ArcResult& a : r.arcs) {
     std::printf("[ arc %d->%d ] %s %s steps %d %s\n", a.from, a.to,
-                std::string(ArcStatusName(a.status)).c_str(), a.reason.c_str(), a.steps,
-                a.message.c_str());
+                std::string(ArcStatusName(a.status)).c_str(), std::string(ArcReasonName(a)).c_str(),
+                a.steps, a.message.c_str());
   }
   return r;
 }
@@ -118,7 +118,7 @@ TEST(Verify, BeyondTheRobotsReachEveryNodeIsUnreachable) {
   EXPECT_TRUE(r.reachable_nodes.empty());
   for (const ArcResult& a : r.arcs) {
     EXPECT_EQ(a.status, ArcStatus::kInfeasible);
-    EXPECT_EQ(a.reason, "infeasible_node");
+    EXPECT_EQ(a.reason, ArcReason::kInfeasibleNode);
   }
 }
 
@@ -168,7 +168,7 @@ TEST(Verify, AnObstacleMakesExactlyTheNodesItBlocksAndTheirArcsInfeasible) {
   for (const ArcResult& a : r.arcs) {
     if (a.from == 2 || a.to == 2) {
       EXPECT_EQ(a.status, ArcStatus::kInfeasible) << a.from << "->" << a.to;
-      EXPECT_EQ(a.reason, "infeasible_node");
+      EXPECT_EQ(a.reason, ArcReason::kInfeasibleNode);
       EXPECT_THAT(a.message, HasSubstr("node 2 is infeasible (link_collision)"));
     } else {
       EXPECT_EQ(a.status, ArcStatus::kFeasible) << a.from << "->" << a.to << ": " << a.message;
@@ -281,6 +281,7 @@ TEST(Verify, TraversalAndParallelModesAgreeOnSharedLabels) {
     ++shared;
     EXPECT_EQ(t.arcs[k].status, p.arcs[k].status) << k;
     EXPECT_EQ(t.arcs[k].reason, p.arcs[k].reason) << k;
+    EXPECT_EQ(t.arcs[k].motion, p.arcs[k].motion) << k;
     EXPECT_EQ(t.arcs[k].steps, p.arcs[k].steps) << k;
     EXPECT_EQ(t.arcs[k].trajectory.size(), p.arcs[k].trajectory.size()) << k;
   }
@@ -407,6 +408,49 @@ TEST(Output, TheResultDirectoryIsCompleteAndReplacesAnOldOne) {
   std::ofstream(dir / "file") << "x";
   EXPECT_THROW(WriteResultDirectory(dir / "file" / "out", Table().graph, r), Error);
   fs::remove_all(dir);
+}
+
+// ---- Names of arc reasons and staging folders ----
+
+TEST(ArcReasonName, EveryReasonHasItsOwnNameAndParsesBack) {
+  std::set<std::string> names;
+  std::vector<ArcResult> all;
+  for (const ArcReason r :
+       {ArcReason::kNone, ArcReason::kInfeasibleNode, ArcReason::kInvalidRequest}) {
+    ArcResult a;
+    a.reason = r;
+    all.push_back(a);
+  }
+  for (int s = 1; s <= static_cast<int>(control::MotionStatus::kInvalidStart); ++s) {
+    ArcResult a;
+    a.reason = ArcReason::kMotionFailed;
+    a.motion = static_cast<control::MotionStatus>(s);
+    all.push_back(a);
+  }
+  for (const ArcResult& a : all) {
+    const std::string name(ArcReasonName(a));
+    EXPECT_TRUE(names.insert(name).second) << "two reasons named '" << name << "'";
+    ArcResult back;
+    ASSERT_TRUE(ParseArcReason(name, back)) << name;
+    EXPECT_EQ(back.reason, a.reason) << name;
+    EXPECT_EQ(back.motion, a.motion) << name;
+  }
+  EXPECT_EQ(names.count(""), 1u);
+  EXPECT_EQ(names.count("link_collision"), 1u);
+  ArcResult bad;
+  EXPECT_FALSE(ParseArcReason("success", bad));  // a motion that succeeded is no reason
+  EXPECT_FALSE(ParseArcReason("collision", bad));
+  EXPECT_EQ(bad.reason, ArcReason::kNone);
+}
+
+TEST(StagingFolderName, IsRecognisedAndNothingElseIs) {
+  EXPECT_EQ(StagingFolderName(1234, 56), ".tmp-1234-56");
+  EXPECT_TRUE(IsStagingFolderName(StagingFolderName(1234, 56)));
+  EXPECT_TRUE(IsStagingFolderName(StagingFolderName(7, 0xffffffu)));
+  for (const char* name : {".tmp-", ".tmp-12", ".tmp-12-", ".tmp--3", ".tmp-1a-2", "tmp-1-2",
+                           ".tmp-1-2-3", "result.json", ".cfverify-checkpoint.jsonl.tmp-1-2"}) {
+    EXPECT_FALSE(IsStagingFolderName(name)) << name;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,4 @@
 #include "cfverify/robot/shape_mesh.h"
-#include "cfverify/common/data_dir.h"
 
 #include <cmath>
 #include <map>
@@ -9,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cfverify/common/data_dir.h"
 #include "cfverify/common/error.h"
 
 namespace cfverify::robot {

@@ -116,6 +116,13 @@ class Poser {
   contact::ContactResult contact_result_;
 };
 
+// Throws unless `id` names a node of the graph (`what` names who asked).
+void CheckNode(const std::set<int>& node_ids, int id, const std::string& what) {
+  if (!node_ids.contains(id)) {
+    throw Error(ErrorCode::kInvalidArgument, StrCat("viewer: ", what, " names no node ", id));
+  }
+}
+
 }  // namespace
 
 std::string_view ViewerArcStatusName(ViewerArcStatus status) {
@@ -146,17 +153,14 @@ std::vector<int> SubsampleFrames(int num_frames, int max_frames) {
   return kept;
 }
 
-json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
-                     const std::vector<ViewerState>& states,
-                     const std::vector<ViewerMotion>& motions, const ViewerOptions& options) {
-  if (scene.robot == nullptr) {
-    throw Error(ErrorCode::kInvalidArgument, "viewer: the scene has no robot");
-  }
-  const robot::RobotModel& model = *scene.robot;
-  const robot::ShapeMeshOptions mesh_options{.segments = options.shape_segments,
-                                             .rings = std::max(2, options.shape_segments / 2)};
+namespace {
 
-  json meshes = json::object();
+// The scene's bodies (the links with collision geometry, A, B and the obstacles) at q = 0, each
+// with its shapes, whose meshes go into `meshes` by name. Also returns the links that are bodies,
+// in order (the Poser moves them).
+json BodiesJson(const ViewerScene& scene, const robot::ShapeMeshOptions& mesh_options, json& meshes,
+                std::vector<int>& link_bodies) {
+  const robot::RobotModel& model = *scene.robot;
   json bodies = json::array();
   std::set<std::string> names;
   auto add_name = [&](const std::string& name) {
@@ -178,7 +182,6 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
     meshes[mesh_name] = MeshJson(shape_meshes[k]);
     link_shapes[info.link].push_back({{"mesh", mesh_name}, {"pose", PoseArray(info.X_link_shape)}});
   }
-  std::vector<int> link_bodies;
   {
     robot::RobotWorkspace ws(model);
     const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(model.num_joints());
@@ -218,9 +221,13 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
          {"shapes", json::array({{{"mesh", mesh_name}, {"pose", PoseArray(Pose::Identity())}}})},
          {"pose", PoseArray(object.X_base_object)}});
   }
+  return bodies;
+}
 
-  // The graph; arcs point to the motion with the same ends.
-  std::set<int> node_ids;
+// The graph's nodes and arcs; each arc names the index of the motion with the same ends, and
+// every id a motion, an arc or the start names must be a node's. Fills node_ids.
+json GraphJson(const ViewerGraph& graph, const std::vector<ViewerMotion>& motions,
+               std::set<int>& node_ids) {
   json nodes = json::array();
   for (const ViewerNode& n : graph.nodes) {
     if (!node_ids.insert(n.id).second) {
@@ -234,11 +241,7 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                      {"reason", n.reason},
                      {"message", n.message}});
   }
-  auto check_node = [&](int id, const std::string& what) {
-    if (!node_ids.contains(id)) {
-      throw Error(ErrorCode::kInvalidArgument, StrCat("viewer: ", what, " names no node ", id));
-    }
-  };
+  auto check_node = [&](int id, const std::string& what) { CheckNode(node_ids, id, what); };
   std::map<std::pair<int, int>, int> motion_of;
   for (size_t m = 0; m < motions.size(); ++m) {
     const std::string what = StrCat("motion ", motions[m].from, " -> ", motions[m].to);
@@ -261,16 +264,14 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                     {"motion", it == motion_of.end() ? json(nullptr) : json(it->second)}});
   }
   if (graph.start) check_node(*graph.start, "the start");
+  return {{"nodes", std::move(nodes)},
+          {"arcs", std::move(arcs)},
+          {"start", graph.start ? json(*graph.start) : json(nullptr)}};
+}
 
-  Poser posed(scene, link_bodies);
-  json states_json = json::object();
-  for (const ViewerState& s : states) {
-    const std::string where = StrCat("viewer: node ", s.node, " q");
-    check_node(s.node, StrCat("a state"));
-    if (s.q.size() == 0 && !s.X_base_A) continue;
-    states_json[std::to_string(s.node)] = posed.State(s.q, s.X_base_A, s.contacts, where);
-  }
-
+// Each motion's frames, subsampled to options.max_motion_frames, posed.
+json MotionsJson(const robot::RobotModel& model, const std::vector<ViewerMotion>& motions,
+                 const ViewerOptions& options, Poser& posed) {
   json motions_json = json::array();
   for (const ViewerMotion& m : motions) {
     json frames = json::array();
@@ -291,6 +292,36 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                             {"num_steps", m.frames.size()},
                             {"frames", std::move(frames)}});
   }
+  return motions_json;
+}
+
+}  // namespace
+
+json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
+                     const std::vector<ViewerState>& states,
+                     const std::vector<ViewerMotion>& motions, const ViewerOptions& options) {
+  if (scene.robot == nullptr) {
+    throw Error(ErrorCode::kInvalidArgument, "viewer: the scene has no robot");
+  }
+  const robot::RobotModel& model = *scene.robot;
+  const robot::ShapeMeshOptions mesh_options{.segments = options.shape_segments,
+                                             .rings = std::max(2, options.shape_segments / 2)};
+  json meshes = json::object();
+  std::vector<int> link_bodies;
+  json bodies = BodiesJson(scene, mesh_options, meshes, link_bodies);
+  std::set<int> node_ids;
+  json graph_json = GraphJson(graph, motions, node_ids);
+
+  Poser posed(scene, link_bodies);
+  json states_json = json::object();
+  for (const ViewerState& s : states) {
+    const std::string where = StrCat("viewer: node ", s.node, " q");
+    CheckNode(node_ids, s.node, "a state");
+    if (s.q.size() == 0 && !s.X_base_A) continue;
+    states_json[std::to_string(s.node)] = posed.State(s.q, s.X_base_A, s.contacts, where);
+  }
+
+  json motions_json = MotionsJson(model, motions, options, posed);
 
   json robot_json = {{"name", model.name()},
                      {"base_link", model.base_link()},
@@ -298,17 +329,10 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                      {"joints", json::array()}};
   for (const robot::JointInfo& j : model.joints()) robot_json["joints"].push_back(j.name);
 
-  return {{"format", kViewerFormat},
-          {"title", scene.title},
-          {"robot", std::move(robot_json)},
-          {"meshes", std::move(meshes)},
-          {"bodies", std::move(bodies)},
-          {"graph",
-           {{"nodes", std::move(nodes)},
-            {"arcs", std::move(arcs)},
-            {"start", graph.start ? json(*graph.start) : json(nullptr)}}},
-          {"states", std::move(states_json)},
-          {"motions", std::move(motions_json)}};
+  return {{"format", kViewerFormat},          {"title", scene.title},
+          {"robot", std::move(robot_json)},   {"meshes", std::move(meshes)},
+          {"bodies", std::move(bodies)},      {"graph", std::move(graph_json)},
+          {"states", std::move(states_json)}, {"motions", std::move(motions_json)}};
 }
 
 std::string ViewerHtml(const json& data) {

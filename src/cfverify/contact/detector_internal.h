@@ -1,0 +1,200 @@
+#pragma once
+
+// The contact query's machinery (contact_detector.h is its interface): the shared point and
+// segment tests and the detector, whose steps live in one file each. Not a public header.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cfverify/contact/contact_detector.h"
+#include "cfverify/geometry/primitives.h"
+
+namespace cfverify::contact::internal {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using geometry::BrepFace;
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// 2-D coordinates of p (in the face's polyhedron frame) in the face's (u, v) basis.
+inline Vector2d FaceUv(const BrepFace& f, const Vector3d& p) {
+  return {f.u_P.dot(p), f.v_P.dot(p)};
+}
+
+// Crossing-number test against every loop: holes are handled by parity.
+inline bool InsideFace(const ContactGeometry& g, int face, const Vector2d& q) {
+  bool inside = false;
+  for (const auto& s : g.face_segments(face)) {
+    if ((s.a.y() > q.y()) != (s.b.y() > q.y())) {
+      const double x = s.a.x() + (q.y() - s.a.y()) / (s.b.y() - s.a.y()) * (s.b.x() - s.a.x());
+      if (q.x() < x) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+// Distance from q to the nearest boundary segment of a face.
+inline double FaceBoundaryDistance(const ContactGeometry& g, int face, const Vector2d& q) {
+  double d2 = kInf;
+  for (const auto& s : g.face_segments(face)) {
+    d2 = std::min(d2, geometry::PointSegmentSquaredDistance2d(q, s.a, s.b));
+  }
+  return std::sqrt(d2);
+}
+
+// q lies over the face or within tol of its boundary.
+inline bool OverOrNearFace(const ContactGeometry& g, int face, const Vector2d& q, double tol) {
+  if (InsideFace(g, face, q)) return true;
+  for (const auto& s : g.face_segments(face)) {
+    if (geometry::PointSegmentSquaredDistance2d(q, s.a, s.b) <= tol * tol) return true;
+  }
+  return false;
+}
+
+// A point p (in the frame of g) touches face f of g: it lies within tol of the face's plane,
+// over the face, and farther than tol from every convex boundary edge of the face (near a
+// convex edge the contact belongs to the edge; near a concave one, to both faces).
+inline bool PointTouchesFace(const ContactGeometry& g, int face, const Vector3d& p, double tol) {
+  const BrepFace& f = g.poly().faces()[face];
+  if (std::abs(f.normal_P.dot(p) - f.offset) > tol) return false;
+  const Vector2d q = FaceUv(f, p);
+  double boundary2 = kInf;
+  for (const auto& s : g.face_segments(face)) {
+    const double d2 = geometry::PointSegmentSquaredDistance2d(q, s.a, s.b);
+    if (s.convex && d2 <= tol * tol) return false;
+    boundary2 = std::min(boundary2, d2);
+  }
+  return boundary2 <= tol * tol || InsideFace(g, face, q);
+}
+
+// A point touches an edge: within tol of it, and farther than tol from both end vertices.
+inline bool PointTouchesEdge(const Vector3d& p, const Vector3d& e0, const Vector3d& e1,
+                             double tol) {
+  if ((geometry::ClosestPointOnSegment(p, e0, e1) - p).squaredNorm() > tol * tol) return false;
+  return (p - e0).squaredNorm() > tol * tol && (p - e1).squaredNorm() > tol * tol;
+}
+
+struct EdgeEdgeTouch {
+  bool touch = false;
+  bool parallel = false;
+};
+
+// Two edges touch when their segments come within tol, either along a common stretch longer
+// than tol (parallel, degenerate) or at one crossing point away from all four end vertices.
+EdgeEdgeTouch EdgesTouch(const Vector3d& a0, const Vector3d& a1, const Vector3d& b0,
+                         const Vector3d& b1, double tol);
+
+class ContactDetector {
+ public:
+  ContactDetector(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
+                  const Pose& X_WB, double tol, ContactWorkspace& ws, ContactResult& result)
+      : A_(a),
+        B_(b),
+        X_WB_(X_WB),
+        X_BA_(X_WB.inverse() * X_WA),
+        X_AB_(X_BA_.inverse()),
+        tol_(tol),
+        ws_(ws),
+        r_(result) {}
+
+  void Run(bool compute_distance);
+
+ private:
+  // Each step's file: contact_detector.cc (Run, TransformA, BoxesA, ToWorld),
+  // contact_touching.cc (BroadPhase, Touching, Principal and the touching rules),
+  // contact_ecs.cc (ElementaryContacts), contact_penetration.cc, contact_distance.cc.
+  // Positions and directions of both parts in B's frame.
+  const Vector3d& pA(int v) const { return ws_.p_A_B[v]; }
+  const Vector3d& pB(int v) const { return B_.poly().vertices()[v].p_P; }
+  const Vector3d& nA(int f) const { return ws_.nhat_A_B[f]; }
+  const Vector3d& nB(int f) const { return B_.poly().faces()[f].normal_P; }
+  Vector3d pA_of_edge(int e, int end) const {
+    const auto& edge = A_.poly().edges()[e];
+    return pA(end == 0 ? edge.v0 : edge.v1);
+  }
+  Vector3d pB_of_edge(int e, int end) const {
+    const auto& edge = B_.poly().edges()[e];
+    return pB(end == 0 ? edge.v0 : edge.v1);
+  }
+  // Mean outward direction at an element, in B's frame (for degenerate normals).
+  Vector3d OutwardA(ElementRef e) const;
+  Vector3d OutwardB(ElementRef e) const;
+
+  void TransformA();
+  void BoxesA();
+  // Calls visit(a', b') for the pair (a, b) of tree items and the pairs of the vertices that
+  // ride along with them.
+  template <typename Visit>
+  void ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const;
+  // True when a face of one pair member has the other member wholly beyond the tolerance on
+  // one side of its plane (a cheap reject before the exact tests).
+  bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
+  void BroadPhase();
+  void Touching();
+  void Principal();
+  void ElementaryContacts();
+  // The ECs of one principal contact (its index ipc in r_.cf), by type.
+  void FaceFaceEcs(const PrincipalContact& pc, int ipc);
+  void EdgeFaceEcs(const PrincipalContact& pc, int ipc);
+  void ParallelEdgeEcs(const PrincipalContact& pc, int ipc);
+  void DegenerateEcs(const PrincipalContact& pc, int ipc);
+  void Penetration();
+  void Distance();
+  void ToWorld();
+
+  // Whether elements a (of A) and b (of B) touch, by the rule of their kinds' pair.
+  bool Touches(ElementRef a, ElementRef b, bool* parallel);
+  bool VertexVertex(int va, int vb, bool* parallel);
+  bool VertexEdge(int va, int eb, bool* parallel);
+  bool VertexFace(int va, int fb, bool* parallel);
+  bool EdgeVertex(int ea, int vb, bool* parallel);
+  bool EdgeEdge(int ea, int eb, bool* parallel);
+  bool EdgeFace(int ea, int fb, bool* parallel);
+  bool FaceVertex(int fa, int vb, bool* parallel);
+  bool FaceEdge(int fa, int eb, bool* parallel);
+  bool FaceFace(int fa, int fb, bool* parallel);
+  bool FaceFaceTouch(int fa, int fb);
+  // Segment p0-p1, given in the frame of g, against face `face` of g: does it lie on the face
+  // over a stretch longer than tol? With keep_pieces, ws_.pieces receives the stretches over
+  // the face, each end tagged with the boundary segment it crosses there (-1 at the
+  // segment's own end points).
+  bool SegmentFaceTouch(const ContactGeometry& g, int face, const Vector3d& p0, const Vector3d& p1,
+                        bool keep_pieces);
+  void AddEc(EcType type, ElementRef a, ElementRef b, int pc, const Vector3d& p_A,
+             const Vector3d& p_B, const Vector3d& n, bool degenerate);
+  double PointSurfaceDistance(const ContactGeometry& g, const Vector3d& p, int* face) const;
+  bool PointInside(const ContactGeometry& g, const Vector3d& p) const;
+
+  const ContactGeometry& A_;
+  const ContactGeometry& B_;
+  const Pose& X_WB_;
+  const Pose X_BA_;
+  const Pose X_AB_;
+  const double tol_;
+  ContactWorkspace& ws_;
+  ContactResult& r_;
+};
+
+template <typename Visit>
+void ContactDetector::ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const {
+  // The pair itself, then the vertices that ride along with either edge: every pair of
+  // elements of A and B is reached exactly once this way.
+  static constexpr std::array<int, 2> kNone{-1, -1};
+  const auto& carried_a = a.kind == ElementKind::kEdge ? A_.CarriedVertices(a.index) : kNone;
+  const auto& carried_b = b.kind == ElementKind::kEdge ? B_.CarriedVertices(b.index) : kNone;
+  visit(a, b);
+  for (int va : carried_a) {
+    if (va >= 0) visit(ElementRef{ElementKind::kVertex, va}, b);
+  }
+  for (int vb : carried_b) {
+    if (vb < 0) continue;
+    visit(a, ElementRef{ElementKind::kVertex, vb});
+    for (int va : carried_a) {
+      if (va >= 0)
+        visit(ElementRef{ElementKind::kVertex, va}, ElementRef{ElementKind::kVertex, vb});
+    }
+  }
+}
+
+}  // namespace cfverify::contact::internal

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <Eigen/Eigenvalues>
 
 #include "cfverify/control/controller.h"
 #include "cfverify/control/relaxation.h"

@@ -26,6 +26,7 @@ done
 
 options=(-DCFVERIFY_WERROR="${CFVERIFY_WERROR:-OFF}")
 targets=()
+compiler=${CXX:-}
 case "$kind" in
   release)
     build_dir=${BUILD_DIR:-build}
@@ -59,10 +60,8 @@ if [ "$kind" != release ] && [ "$build_type" = Release ]; then
   build_type=RelWithDebInfo
 fi
 options+=(-DCMAKE_BUILD_TYPE="$build_type")
-if [ -n "${compiler:-}" ]; then
+if [ -n "$compiler" ]; then
   options+=(-DCMAKE_CXX_COMPILER="$compiler")
-elif [ -n "${CXX:-}" ]; then
-  options+=(-DCMAKE_CXX_COMPILER="$CXX")
 fi
 
 # Ninja when it is there, unless the folder was configured with another generator.

@@ -3,7 +3,6 @@
 // the Kuka 361 holding A, and the result directory is written to OUTDIR/NAME
 // (docs/verification.md). Says where its output is.
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>

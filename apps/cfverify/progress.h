@@ -10,6 +10,8 @@
 #include <functional>
 #include <string>
 
+#include "cfverify/common/format.h"
+
 namespace cfverify::cli {
 
 class ProgressBar {
@@ -48,9 +50,9 @@ class ProgressBar {
 // Verify's progress callback, drawn on `bar` ("nodes 3/7, arcs 2/9").
 inline std::function<void(int, int, int, int)> VerifyProgress(ProgressBar& bar) {
   return [&bar](int nodes_done, int nodes_total, int arcs_done, int arcs_total) {
-    bar.Update(nodes_done + arcs_done, nodes_total + arcs_total,
-               "nodes " + std::to_string(nodes_done) + "/" + std::to_string(nodes_total) +
-                   ", arcs " + std::to_string(arcs_done) + "/" + std::to_string(arcs_total));
+    bar.Update(
+        nodes_done + arcs_done, nodes_total + arcs_total,
+        StrCat("nodes ", nodes_done, "/", nodes_total, ", arcs ", arcs_done, "/", arcs_total));
   };
 }
 

@@ -12,10 +12,7 @@ class Fnv1aHash {
  public:
   // Mixes in the bytes as they are.
   void AddBytes(std::string_view bytes) {
-    for (const unsigned char c : bytes) {
-      h_ ^= c;
-      h_ *= kPrime;
-    }
+    for (const unsigned char c : bytes) AddByte(c);
   }
   // Mixes in one byte.
   void AddByte(unsigned char c) {

@@ -19,6 +19,8 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
+
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/common/random.h"

@@ -27,7 +27,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "cfverify/common/pose.h"
 #include "cfverify/contact/contact_detector.h"

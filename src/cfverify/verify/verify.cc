@@ -11,9 +11,7 @@
 #include <random>
 #include <set>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"

@@ -133,7 +133,7 @@ expect generate_then_validate 0 'free node' -- "$bin" graph --in "$tmp/g.json" -
 expect generate_threads_identical 0 '^same$' -- bash -c "'$bin' generate '$full' -o '$tmp/g1.json' --threads 1 >/dev/null && '$bin' generate '$full' -o '$tmp/g2.json' --threads 2 >/dev/null && cmp -s '$tmp/g1.json' '$tmp/g2.json' && echo same"
 expect generate_no_scenario nonzero 'no such scenario file' -- "$bin" generate "$tmp/none.yaml" -o "$tmp/g3.json"
 
-# verify and relax on the corner scenario (a plate blocks states 2 and 3)
+# verify on the bundled corner scenario (generated; a plate blocks some states)
 corner=$data/scenarios/cube_in_corner.yaml
 expect verify_corner 0 '"reachable"' -- "$bin" verify "$corner" -o "$tmp/v" --json
 expect verify_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/v/viewer.html"
@@ -153,10 +153,13 @@ expect verify_samples_negative nonzero 'samples.*not in range' -- \
 expect relax_threads_negative_json nonzero '"code":"usage"' -- \
   "$bin" relax "$corner" --from 0 --to 1 --threads -1 --json
 expect verify_no_scenario nonzero 'no such scenario file' -- "$bin" verify "$tmp/none.yaml" -o "$tmp/v3"
-expect relax_ok 0 'feasible' -- "$bin" relax "$corner" --from 0 --to 1 -o "$tmp/a.csv"
+# relax on the hand-made corner graph, whose answers are known by construction (node 2 is blocked)
+corner_handmade=$data/scenarios/test/cube_in_corner_handmade.yaml
+expect relax_ok 0 'feasible' -- "$bin" relax "$corner_handmade" --from 0 --to 1 -o "$tmp/a.csv"
 expect relax_csv 0 '^step,phase,' -- head -n 1 "$tmp/a.csv"
-expect relax_reversed nonzero 'use --from 0 --to 1' -- "$bin" relax "$corner" --from 1 --to 0
-expect relax_blocked nonzero 'infeasible' -- "$bin" relax "$corner" --from 0 --to 2
+expect relax_reversed nonzero 'use --from 0 --to 1' -- "$bin" relax "$corner_handmade" --from 1 --to 0
+expect relax_blocked nonzero 'infeasible' -- "$bin" relax "$corner_handmade" --from 0 --to 2
+expect relax_strict 0 'feasible' -- "$bin" relax "$corner_handmade" --from 0 --to 1 --arc-check strict
 expect demo_unwritable nonzero 'cannot create the folder' -- "$bin" demo -o /proc/cfverify-demo
 
 # ---- graph: the contact state graph file (docs/graph.md) ----

@@ -49,6 +49,8 @@ struct VerifyArgs {
   std::optional<std::uint64_t> seed;
   std::optional<int> threads;
   std::optional<std::string> mode;
+  std::optional<std::string> arc_check;
+  std::optional<int> configurations;
   std::optional<int> start;
   std::optional<int> samples;
   bool resume = false;
@@ -56,6 +58,8 @@ struct VerifyArgs {
 
 verify::VerifyOptions Options(scenario::VerifySpec spec, const VerifyArgs& args) {
   if (args.mode) spec.mode = *args.mode;
+  if (args.arc_check) spec.arc_check = *args.arc_check;
+  spec.configurations = args.configurations.value_or(spec.configurations);
   if (args.start) spec.start = args.start;
   spec.samples = args.samples.value_or(spec.samples);
   spec.seed = args.seed.value_or(spec.seed);
@@ -72,6 +76,13 @@ void AddCommonOptions(CLI::App& cmd, VerifyArgs& args) {
                  "scenario's)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--start", args.start, "Start node id (default: docs/verification.md)");
+  cmd.add_option("--arc-check", args.arc_check,
+                 "relaxation (to some configuration of the other state) or strict (the paper's, "
+                 "between the states' chosen configurations) (default: the scenario's)")
+      ->check(CLI::IsMember({"relaxation", "strict"}));
+  cmd.add_option("--configurations", args.configurations,
+                 "Configurations a state keeps from its node check (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
 }
 
 // The bytes of the files the scenario reads (itself, the URDF, the meshes), each with its
@@ -248,7 +259,7 @@ void RegisterRelax(CLI::App& app, CliContext& ctx) {
     };
     const verify::NodeResult &nf = node(*from), &nt = node(*to);
     control::ControllerWorkspace ws(*l.models.held);
-    const verify::ArcResult r = verify::CheckArc(problem, ws, nf, nt, options.seed);
+    const verify::ArcResult r = verify::CheckArc(problem, ws, nf, nt, options);
     std::vector<std::string> joints;
     for (const auto& j : l.models.held->robot().joints()) joints.push_back(j.name);
     if (!rargs->out.empty() && !r.trajectory.empty()) {

@@ -10,7 +10,7 @@ set -u
 set -m
 bin=$1
 data=$2
-scenario=$data/scenarios/cube_in_corner.yaml
+scenario=$data/scenarios/test/cube_in_corner_handmade.yaml
 journal_name=.cfverify-checkpoint.jsonl
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -34,13 +34,17 @@ count_of() { grep -Eo "\"$2\": [0-9]+" "$1/result.json" | tail -1 | grep -Eo '[0
 # Complete lines of a journal (0 when there is none yet).
 journal_lines() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
 
-# The same result directory: result.json, graph.dot and every CSV.
+# The same result directory: result.json, graph.dot and every CSV (witnesses and joins).
 same_results() {
   local a=$1 b=$2 f
   cmp -s "$a/result.json" "$b/result.json" || return 1
   cmp -s "$a/graph.dot" "$b/graph.dot" || return 1
   diff -rq "$a/arcs" "$b/arcs" >/dev/null || return 1
-  for f in "$a"/arcs/*.csv; do cmp -s "$f" "$b/arcs/$(basename "$f")" || return 1; done
+  diff -rq "$a/joins" "$b/joins" >/dev/null || return 1
+  for f in "$a"/arcs/*.csv "$a"/joins/*.csv; do
+    [ -e "$f" ] || continue
+    cmp -s "$f" "$b/$(basename "$(dirname "$f")")/$(basename "$f")" || return 1
+  done
   return 0
 }
 

@@ -1,7 +1,7 @@
 # The paper's setting: the AGH square peg (A) held at its top end by the Kuka 361, its block (B)
-# on a table in front of the robot, within easy reach. The graph is a small hand-made one
-# (peg_in_hole.handmade-graph.json, configurations computed from the parts' dimensions and
-# checked with `cfverify contacts`; docs/verification.md) until generated graphs replace it.
+# on a table in front of the robot, within easy reach. The graph is generated from three seeds
+# in B's frame, the peg upright: against one wall of the hole, in a corner of the hole, and on
+# the block's top (docs/verification.md, "The bundled scenarios").
 robot:
   urdf: ../robots/kuka361/kuka361.urdf
 part_a:
@@ -19,5 +19,9 @@ obstacles:
     box: [0.8, 0.8, 0.05]
     pose: {position: [0.1, 0.8, 0.5], quaternion_wxyz: [1, 0, 0, 0]}
 graph:
-  file: peg_in_hole.handmade-graph.json
+  generate:
+    seeds:
+      - {position: [0.00035359955, 0, 0.03], quaternion_wxyz: [1, 0, 0, 0]}
+      - {position: [0.00035359955, 0.00035359955, 0.03], quaternion_wxyz: [1, 0, 0, 0]}
+      - {position: [0.025, 0, 0.075], quaternion_wxyz: [1, 0, 0, 0]}
 verify: {samples: 5, seed: 1, mode: traversal}

@@ -1,7 +1,7 @@
 # The control layer: the virtual compliant controller and compliant relaxation motions
 # (docs/control.md).
 cfverify_add_library(control
-  SOURCES params.cc springs.cc controller.cc relaxation.cc
+  SOURCES params.cc springs.cc controller.cc relaxation.cc free_path.cc
   PUBLIC_DEPS cfverify::contact cfverify::robot cfverify::geometry cfverify::common)
 
 cfverify_add_test(cfverify_control_test

@@ -68,6 +68,7 @@ MotionTask Phase1Task(const RelaxationRequest& req, const std::vector<GoalPoint>
   t1.constraining = req.from;
   t1.goal_points = goal_ecs;
   t1.end = RelaxationConfigurationReached{goal_keys, req.from};
+  t1.max_steps = req.max_steps;
   return t1;
 }
 
@@ -100,6 +101,7 @@ MotionTask Phase3Task(const ControllerModel& m, const RelaxationRequest& req, co
   t3.phase = 3;
   t3.constraining = req.to;
   t3.end = GoalReached{req.to};
+  t3.max_steps = req.max_steps;
   if (m.held()) {
     t3.goal_points = PoseGoalPoints(m, X_goal);
     t3.goal_point_springs = false;  // the joint attractors pull; the points test the end
@@ -197,7 +199,10 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
   // The three phases (paper, section V); phases 1 and 3 need the goal configuration.
   if (X_goal && !run(Phase1Task(req, goal_ecs, goal_keys), 1)) return finish(res);
   if (!run(Phase2Task(m, req, state.X_WA), 2)) return finish(res);
-  if (X_goal && !run(Phase3Task(m, req, *X_goal, q_goal, goal_ecs), 3)) return finish(res);
+  if (X_goal && req.end == RelaxationEnd::kAtGoal &&
+      !run(Phase3Task(m, req, *X_goal, q_goal, goal_ecs), 3)) {
+    return finish(res);
+  }
   return finish(res);
 }
 

@@ -28,6 +28,13 @@
 
 namespace cfverify::control {
 
+// Where the relaxation ends (docs/control.md, "Relaxation").
+enum class RelaxationEnd : std::uint8_t {
+  kAtGoal,  // the paper's three phases: phase 3 takes A to C_j (the goal configuration)
+  kInCfj,   // phases 1 and 2 only: ends at the first CF_j-compliant configuration whose
+            // relaxation ECs are past the break distance (C_j only guides phase 1)
+};
+
 struct RelaxationRequest {
   contact::ContactFormation from;      // CF_i
   contact::ContactFormation to;        // CF_j, a less constrained neighbour of CF_i
@@ -37,6 +44,8 @@ struct RelaxationRequest {
   // unless q_goal is given.
   std::optional<Pose> X_WA_goal;
   Eigen::VectorXd q_goal;  // held A: C_j as a joint vector (takes precedence)
+  RelaxationEnd end = RelaxationEnd::kAtGoal;
+  int max_steps = 0;  // step budget of phases 1 and 3 each (0: params().max_steps)
 };
 
 struct RelaxationResult {

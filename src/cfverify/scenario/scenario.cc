@@ -429,7 +429,8 @@ GraphSpec ReadGraph(const Reader& r, const Value& v) {
 }
 
 VerifySpec ReadVerify(const Reader& r, const Value& v) {
-  const Map map = r.ReadMap(v, {"start", "samples", "seed", "threads", "mode"});
+  const Map map = r.ReadMap(v, {"start", "samples", "seed", "threads", "mode", "arc_check",
+                                "configurations", "arc_attempts", "free_clearance"});
   VerifySpec verify;
   if (const Value* start = map.Find("start")) verify.start = r.Int(*start, 0);
   if (const Value* samples = map.Find("samples")) verify.samples = r.Int(*samples, 0);
@@ -440,6 +441,18 @@ VerifySpec ReadVerify(const Reader& r, const Value& v) {
     if (verify.mode != "traversal" && verify.mode != "parallel") {
       r.Expected(*mode, "traversal or parallel");
     }
+  }
+  if (const Value* check = map.Find("arc_check")) {
+    verify.arc_check = r.String(*check);
+    if (verify.arc_check != "relaxation" && verify.arc_check != "strict") {
+      r.Expected(*check, "relaxation or strict");
+    }
+  }
+  if (const Value* n = map.Find("configurations")) verify.configurations = r.Int(*n, 1);
+  if (const Value* n = map.Find("arc_attempts")) verify.arc_attempts = r.Int(*n, 1);
+  if (const Value* c = map.Find("free_clearance")) {
+    verify.free_clearance = r.Number(*c, "a number >= 0");
+    if (verify.free_clearance < 0) r.Expected(*c, "a number >= 0");
   }
   return verify;
 }

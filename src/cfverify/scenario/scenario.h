@@ -9,7 +9,8 @@
 //   part_b: {mesh: PATH, scale: 1.0, pose: POSE}      # pose = X_base_B
 //   obstacles: [{name: table, box: [2, 2, 0.05], pose: POSE}]
 //   graph: {file: PATH}                 # or {generate: {seeds: [POSE], auto_seeds: N}}
-//   verify: {start: ID, samples: N, seed: S, threads: T, mode: traversal}
+//   verify: {start: ID, samples: N, seed: S, threads: T, mode: traversal, arc_check: relaxation,
+//            configurations: N, arc_attempts: N, free_clearance: M}
 //   controller: {contact_tolerance: 1e-5, ...}        # any ControllerParams field
 //
 // POSE is {position: [x, y, z], quaternion_wxyz: [w, x, y, z]}. Paths are relative to the
@@ -72,9 +73,16 @@ struct GraphSpec {
 
 struct VerifySpec {
   std::optional<int> start;  // node id; default documented in docs/verification.md
-  int samples = 20;          // further CF-compliant configurations tried per infeasible node
+  int samples = 20;          // sampling motions per node (docs/verification.md)
   std::uint64_t seed = 1;
-  int threads = 0;  // 0: every core
+  // "relaxation" (an arc is feasible when the held A performs the relaxation to some feasible
+  // configuration of the less constrained state) or "strict" (the paper's three phases between
+  // the two states' chosen configurations).
+  std::string arc_check = "relaxation";
+  int configurations = 4;       // configurations a state keeps from its node check
+  int arc_attempts = 6;         // (start, target) configuration pairs tried per arc
+  double free_clearance = 0.0;  // m; 0: a quarter of A's bounding-box diagonal
+  int threads = 0;              // 0: every core
   // "traversal" (the paper's Feasibility-Check from the start node) or "parallel" (every arc
   // between feasible nodes, then the reachable subgraph).
   std::string mode = "traversal";

@@ -1,7 +1,7 @@
 # The verification layer: node check, arc check, Feasibility-Check traversal and the parallel
 # run, and the result directory (docs/verification.md).
 cfverify_add_library(verify
-  SOURCES verify.cc result_dir.cc checkpoint.cc scenario_problem.cc
+  SOURCES verify.cc reachability.cc result_dir.cc checkpoint.cc scenario_problem.cc
   PUBLIC_DEPS cfverify::generation cfverify::graph cfverify::scenario cfverify::control cfverify::robot
               cfverify::contact cfverify::io cfverify::common
   PRIVATE_DEPS TBB::tbb)
@@ -17,4 +17,4 @@ cfverify_add_test(cfverify_checkpoint_test
 # The bundled scenarios of the demo: their witness CSVs, read back, replay.
 cfverify_add_test(cfverify_bundled_scenarios_test
   SOURCES bundled_scenarios_test.cc
-  DEPS cfverify::verify)
+  DEPS cfverify::verify fcl)

@@ -1,14 +1,22 @@
-// The bundled scenarios the demo runs (data/scenarios): verified, written as a result
-// directory, and every witness CSV read back and replayed: forward kinematics of each row's
-// joint vector puts A in the row's CF (never penetrating, within the joint limits), consecutive
-// rows are close in joint space, the first row is the from-node's joint vector and the last
-// puts A at the to-node's configuration (within the goal tolerance).
+// The bundled scenarios the demo runs (data/scenarios, graphs generated from seeds): verified,
+// written as a result directory, and read back: every witness CSV and every reachability chain
+// replays independently (replay_testing.h), the generated peg keeps nearly every arc and
+// reaches every state in both modes, and the corner's plate blocks exactly the states where A
+// overlaps it.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <fcl/geometry/shape/box.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +24,7 @@
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/neighbours.h"
 #include "cfverify/robot/kinematics.h"
+#include "cfverify/verify/replay_testing.h"
 #include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 
@@ -60,66 +69,215 @@ std::vector<CsvRow> ReadCsv(const fs::path& path, int joints) {
 
 std::string CfText(const contact::ContactFormation& cf) { return cf.ToString(); }
 
+// A bundled scenario verified with its own options (or another mode) and written as a result
+// directory, computed once per (scenario, mode).
+struct BundledRun {
+  LoadedScenario l;
+  VerifyResult r;
+  fs::path out;
+  nlohmann::json doc;
+};
+
+const BundledRun& RunBundled(const std::string& name, std::optional<Mode> mode = std::nullopt) {
+  static std::map<std::pair<std::string, int>, std::unique_ptr<BundledRun>> runs;
+  auto& run = runs[{name, mode ? static_cast<int>(*mode) : -1}];
+  if (!run) {
+    run = std::make_unique<BundledRun>();
+    std::ostringstream log;
+    run->l = LoadScenarioForVerification(RepositoryDataDir() / "scenarios" / (name + ".yaml"), log);
+    VerifyOptions options = VerifyOptionsOf(run->l.scenario.verify);
+    if (mode) options.mode = *mode;
+    options.threads = 2;
+    run->r = Verify(run->l.problem(), options);
+    std::printf("[ %s ] %s", name.c_str(), Summary(run->r).c_str());
+    run->out = fs::temp_directory_path() /
+               ("cfverify_bundled_" + name + (mode ? std::string(ModeName(*mode)) : ""));
+    fs::remove_all(run->out);
+    WriteResultDirectory(run->out, run->l.graph, run->r);
+    run->doc = nlohmann::json::parse(std::ifstream(run->out / "result.json"));
+  }
+  return *run;
+}
+
+const nlohmann::json& NodeJson(const nlohmann::json& doc, int id) {
+  for (const auto& n : doc.at("nodes")) {
+    if (n.at("id") == id) return n;
+  }
+  throw std::runtime_error("no node");
+}
+
+Eigen::VectorXd JsonVector(const nlohmann::json& j) {
+  const std::vector<double> v = j.get<std::vector<double>>();
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+contact::ContactFormation CfOf(const BundledRun& run, int id) {
+  for (const NodeResult& n : run.r.nodes) {
+    if (n.id == id) return n.cf;
+  }
+  throw std::runtime_error("no node");
+}
+
+std::vector<testing::ReplayRow> Rows(const std::vector<CsvRow>& csv) {
+  std::vector<testing::ReplayRow> rows;
+  for (const CsvRow& c : csv) rows.push_back({c.q, c.cf});
+  return rows;
+}
+
 class BundledScenario : public ::testing::TestWithParam<std::string> {};
 
+// Every witness CSV, read back, replays from the from-state's configuration it names (in
+// result.json) to the to-state's configuration it joins, through CF_i's closure and CF_j.
 TEST_P(BundledScenario, EveryWitnessCsvReplays) {
-  const fs::path file = RepositoryDataDir() / "scenarios" / (GetParam() + ".yaml");
-  std::ostringstream log;
-  const LoadedScenario l = LoadScenarioForVerification(file, log);
-  VerifyOptions options = VerifyOptionsOf(l.scenario.verify);
-  const VerifyResult r = Verify(l.problem(), options);
-  const fs::path out = fs::temp_directory_path() / ("cfverify_bundled_" + GetParam());
-  fs::remove_all(out);
-  WriteResultDirectory(out, l.graph, r);
-
-  const control::ControllerModel& m = *l.models.held;
-  robot::RobotWorkspace rws(m.robot());
-  const double tol = m.params().contact_tolerance;
-  const nlohmann::json doc = nlohmann::json::parse(std::ifstream(out / "result.json"));
+  const BundledRun& run = RunBundled(GetParam());
+  const control::ControllerModel& m = *run.l.models.held;
   int replayed = 0;
-  for (const auto& arc : doc.at("arcs")) {
+  for (const auto& arc : run.doc.at("arcs")) {
     if (arc.at("status") != "feasible") continue;
     SCOPED_TRACE(::testing::Message() << "arc " << arc.at("from") << "->" << arc.at("to"));
-    const auto node = [&](int id) -> const NodeResult& {
-      for (const NodeResult& n : r.nodes) {
-        if (n.id == id) return n;
-      }
-      throw std::runtime_error("no node");
-    };
-    const NodeResult &from = node(arc.at("from")), &to = node(arc.at("to"));
+    const int from = arc.at("from"), to = arc.at("to");
     const std::vector<CsvRow> rows =
-        ReadCsv(out / arc.at("trajectory").get<std::string>(), m.robot().num_joints());
+        ReadCsv(run.out / arc.at("trajectory").get<std::string>(), m.robot().num_joints());
     ASSERT_GE(rows.size(), 2u);
-    // The CSV's numbers are exact (shortest round trip): the first row is the from-node's q.
-    EXPECT_EQ(rows.front().q, from.q);
-    double largest_step = 0.0;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const contact::ContactResult c =
-          contact::DetectContacts(m.a(), m.b(), m.PoseOfA(rws, rows[i].q), m.X_WB(), {tol, false});
-      ASSERT_FALSE(c.penetrating) << "row " << i;
-      ASSERT_EQ(CfText(c.cf), rows[i].cf) << "row " << i;
-      // Between CF_i and CF_j the motion may pass through boundary states of CF_i (a face
-      // leaving a face edge first: face-edge on the way from face-face to no contact), never
-      // through a CF outside CF_i's closure.
-      ASSERT_TRUE(c.cf == from.cf ||
-                  contact::IsLessConstrainedNeighbour(m.a(), m.b(), from.cf, c.cf))
-          << "row " << i << " phase " << rows[i].phase << ": " << rows[i].cf << " is outside "
-          << CfText(from.cf);
-      ASSERT_TRUE(m.robot().IsWithinLimits(rows[i].q)) << "row " << i;
-      if (i > 0) {
-        largest_step = std::max(largest_step, (rows[i].q - rows[i - 1].q).cwiseAbs().maxCoeff());
-      }
-    }
-    EXPECT_LT(largest_step, 1e-3);  // rad
-    // The last row puts A within the goal tolerance of the to-node's configuration.
-    const Pose X_end = m.PoseOfA(rws, rows.back().q), X_to = m.PoseOfA(rws, to.q);
-    double d = 0.0;
-    for (const Eigen::Vector3d& p : m.anchors_A()) d = std::max(d, (X_end * p - X_to * p).norm());
-    EXPECT_LE(d, m.params().goal_tolerance * (1 + 1e-9));
+    // The CSV's numbers are exact (shortest round trip).
+    const auto& start = NodeJson(run.doc, from)
+                            .at("configurations")
+                            .at(arc.at("start_configuration").get<size_t>());
+    EXPECT_EQ(rows.front().q, JsonVector(start.at("q")));
+    const auto& end =
+        NodeJson(run.doc, to).at("configurations").at(arc.at("end_configuration").get<size_t>());
+    EXPECT_EQ(rows.back().q, JsonVector(end.at("q")));
+    EXPECT_EQ(end.at("origin"), "arc");
+    EXPECT_EQ(rows.back().cf, CfText(CfOf(run, to)));
+    EXPECT_TRUE(
+        testing::Replays(m, Rows(rows), testing::RelaxationCfs(m, CfOf(run, from), CfOf(run, to))));
     ++replayed;
   }
   EXPECT_GT(replayed, 0);
-  fs::remove_all(out);
+}
+
+// The chain of every reachable state, read back from result.json and the CSVs, is one
+// continuous joint motion from the start configuration to a reached configuration of the state:
+// each segment starts exactly where the previous one ended, and every row replays.
+TEST_P(BundledScenario, EveryChainIsOneContinuousMotion) {
+  const BundledRun& run = RunBundled(GetParam());
+  const control::ControllerModel& m = *run.l.models.held;
+  const int n = m.robot().num_joints();
+  const nlohmann::json& doc = run.doc;
+  ASSERT_FALSE(doc.at("start").is_null());
+  const Eigen::VectorXd q_start = JsonVector(NodeJson(doc, doc.at("start"))
+                                                 .at("configurations")
+                                                 .at(doc.at("start_configuration").get<size_t>())
+                                                 .at("q"));
+  int reversed = 0, joins = 0;
+  for (const auto& chain : doc.at("reachable").at("chains")) {
+    const int id = chain.at("node");
+    SCOPED_TRACE(::testing::Message() << "chain to " << id);
+    std::vector<CsvRow> motion;
+    for (const auto& segment : chain.at("segments")) {
+      std::vector<CsvRow> rows = ReadCsv(run.out / segment.at("trajectory").get<std::string>(), n);
+      ASSERT_GE(rows.size(), 1u);
+      if (segment.at("kind") == "arc" && segment.at("reversed").get<bool>()) {
+        std::reverse(rows.begin(), rows.end());
+        ++reversed;
+      }
+      if (segment.at("kind") == "join") ++joins;
+      if (!motion.empty()) {
+        ASSERT_EQ(rows.front().q, motion.back().q) << "a gap before " << segment.dump();
+        rows.erase(rows.begin());
+      }
+      motion.insert(motion.end(), rows.begin(), rows.end());
+    }
+    if (id == doc.at("start")) {
+      EXPECT_TRUE(motion.empty());
+      continue;
+    }
+    ASSERT_FALSE(motion.empty());
+    EXPECT_EQ(motion.front().q, q_start);
+    // It ends at a reached configuration of the state, in the state's CF.
+    EXPECT_EQ(motion.back().cf, CfText(CfOf(run, id)));
+    bool at_reached = false;
+    for (const auto& c : NodeJson(doc, id).at("configurations")) {
+      at_reached |= c.at("reached").get<bool>() && JsonVector(c.at("q")) == motion.back().q;
+    }
+    EXPECT_TRUE(at_reached);
+    EXPECT_TRUE(
+        testing::Replays(m, Rows(motion), [](const contact::ContactFormation&) { return true; }));
+  }
+  // The free state is the start: the chains run the relaxations backwards into the contacts.
+  EXPECT_GT(reversed, 0);
+  EXPECT_GT(joins, 0);
+}
+
+// The flagship case (issue of the generated graphs): the peg generated from three seeds, in
+// both modes: at least 95 % of the arcs between feasible states feasible, every feasible state
+// reachable, and the two modes agree.
+TEST(BundledPeg, NearlyEveryArcIsFeasibleAndEveryStateReachable) {
+  const BundledRun& t = RunBundled("peg_in_hole", Mode::kTraversal);
+  const BundledRun& p = RunBundled("peg_in_hole", Mode::kParallel);
+  for (const BundledRun* run : {&t, &p}) {
+    SCOPED_TRACE(ModeName(run->r.mode));
+    int between_feasible = 0, feasible = 0;
+    std::vector<int> feasible_nodes;
+    for (const NodeResult& n : run->r.nodes) {
+      if (n.feasible) feasible_nodes.push_back(n.id);
+    }
+    for (const ArcResult& a : run->r.arcs) {
+      if (a.reason == ArcReason::kInfeasibleNode) continue;
+      ++between_feasible;
+      feasible += a.status == ArcStatus::kFeasible ? 1 : 0;
+    }
+    EXPECT_GE(run->r.nodes.size(), 20u);
+    EXPECT_GE(feasible, 0.95 * between_feasible) << feasible << " of " << between_feasible;
+    EXPECT_EQ(run->r.reachable_nodes, feasible_nodes);
+  }
+  EXPECT_EQ(t.r.reachable_nodes, p.r.reachable_nodes);
+  EXPECT_EQ(t.r.reachable_arcs, p.r.reachable_arcs);
+  for (size_t k = 0; k < t.r.arcs.size(); ++k) {
+    if (t.r.arcs[k].status == ArcStatus::kUnchecked) continue;
+    EXPECT_EQ(t.r.arcs[k].status, p.r.arcs[k].status) << k;
+    EXPECT_EQ(t.r.arcs[k].trajectory.size(), p.r.arcs[k].trajectory.size()) << k;
+  }
+}
+
+// The corner, generated: the plate blocks some states; each of them names the plate, and A at
+// its configuration really overlaps the plate (FCL, independently of the collision scene);
+// every other state is reachable.
+TEST(BundledCorner, ThePlateBlocksExactlyTheStatesWhereAHitsItAndTheRestIsReachable) {
+  const BundledRun& run = RunBundled("cube_in_corner");
+  const scenario::Scenario& s = run.l.scenario;
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  ASSERT_TRUE(s.part_a.box.has_value());
+  const scenario::ObstacleSpec& plate = s.obstacles[0];
+  ASSERT_TRUE(plate.shape.box.has_value());
+  auto overlaps_plate = [&](const Pose& X_BA) {
+    const Eigen::Vector3d a = *s.part_a.box, b = *plate.shape.box;
+    fcl::CollisionObjectd oa(std::make_shared<fcl::Boxd>(a.x(), a.y(), a.z()),
+                             Eigen::Isometry3d((s.X_base_B * X_BA).matrix()));
+    fcl::CollisionObjectd ob(std::make_shared<fcl::Boxd>(b.x(), b.y(), b.z()),
+                             Eigen::Isometry3d(plate.X_base_O.matrix()));
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    return fcl::collide(&oa, &ob, request, result) > 0;
+  };
+  int blocked = 0;
+  std::vector<int> feasible;
+  for (const NodeResult& n : run.r.nodes) {
+    SCOPED_TRACE(::testing::Message() << "node " << n.id << " " << n.cf.ToString());
+    if (n.feasible) {
+      feasible.push_back(n.id);
+      EXPECT_FALSE(overlaps_plate(n.X_BA));
+      continue;
+    }
+    ++blocked;
+    EXPECT_EQ(n.reason, NodeReason::kLinkCollision);
+    EXPECT_THAT(n.message, ::testing::HasSubstr("obstacle 'plate'"));
+    EXPECT_EQ(n.samples_tried, 0);  // samples: 0: its own configuration is the one tried
+    EXPECT_TRUE(overlaps_plate(n.X_BA));
+  }
+  EXPECT_GT(blocked, 0) << "the revised graph must differ from the input";
+  EXPECT_GT(feasible.size(), 0u);
+  EXPECT_EQ(run.r.reachable_nodes, feasible);
 }
 
 INSTANTIATE_TEST_SUITE_P(Demo, BundledScenario, ::testing::Values("peg_in_hole", "cube_in_corner"));

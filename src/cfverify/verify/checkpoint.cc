@@ -237,6 +237,15 @@ NodeReason ReadNodeReason(const json& j) {
   throw BadRecord{};
 }
 
+ConfigOrigin ReadConfigOrigin(const json& j) {
+  const std::string name = ReadString(j);
+  for (const ConfigOrigin o :
+       {ConfigOrigin::kOwn, ConfigOrigin::kSample, ConfigOrigin::kLifted, ConfigOrigin::kArc}) {
+    if (ConfigOriginName(o) == name) return o;
+  }
+  throw BadRecord{};
+}
+
 ArcStatus ReadArcStatus(const json& j) {
   const std::string name = ReadString(j);
   for (const ArcStatus s : {ArcStatus::kUnchecked, ArcStatus::kFeasible, ArcStatus::kInfeasible}) {
@@ -260,6 +269,19 @@ NodeResult ReadNode(const json& j) {
   const json& candidates = At(j, "candidates");
   if (!candidates.is_array()) throw BadRecord{};
   for (const json& c : candidates) n.candidates.push_back(ReadVector(c));
+  const json& further = At(j, "further");
+  if (!further.is_array()) throw BadRecord{};
+  for (const json& f : further) {
+    StateConfiguration c;
+    c.origin = ReadConfigOrigin(At(f, "origin"));
+    c.sample = ReadInt32(At(f, "sample"));
+    c.source = ReadInt32(At(f, "source"));
+    c.X_BA = ReadPose(At(f, "X_BA"));
+    const json& fc = At(f, "candidates");
+    if (!fc.is_array() || fc.empty()) throw BadRecord{};
+    for (const json& q : fc) c.candidates.push_back(ReadVector(q));
+    n.further.push_back(std::move(c));
+  }
   n.seconds = ReadDouble(At(j, "seconds"));
   return n;
 }
@@ -277,6 +299,9 @@ ArcResult ReadArc(const json& j) {
   for (size_t i = 0; i < 3; ++i) a.phase_steps[i] = ReadInt32(phase_steps[i]);
   a.steps = ReadInt32(At(j, "steps"));
   a.escapes = ReadInt32(At(j, "escapes"));
+  a.start_configuration = ReadInt32(At(j, "start_configuration"));
+  a.target_configuration = ReadInt32(At(j, "target_configuration"));
+  a.attempts = ReadInt32(At(j, "attempts"));
   a.seconds = ReadDouble(At(j, "seconds"));
   const json& cfs_json = At(j, "cfs");
   if (!cfs_json.is_array()) throw BadRecord{};
@@ -323,11 +348,17 @@ std::string InputFingerprint(std::string_view inputs, const graph::ContactStateG
   h.Add(graph::GraphToJson(graph).dump());
   // Every field of the request: a field added to VerifyRequest stops this line compiling until
   // it is fingerprinted below (or, like threads, shown not to change results).
-  const auto& [mode, start, samples, seed, threads, q_reference, sample_translation,
-               sample_rotation, sample_max_steps] = request;
+  const auto& [mode, arc_check, start, samples, configurations, arc_attempts, arc_max_steps,
+               free_clearance, seed, threads, q_reference, sample_translation, sample_rotation,
+               sample_max_steps, spread_max_steps] = request;
   (void)threads;  // never changes a result
   Line opts;
   opts.Key("mode").String(std::string(ModeName(mode)));
+  opts.Key("arc_check").String(std::string(ArcCheckName(arc_check)));
+  opts.Key("configurations").Int(configurations);
+  opts.Key("arc_attempts").Int(arc_attempts);
+  opts.Key("arc_max_steps").Int(arc_max_steps);
+  opts.Key("free_clearance").Double(free_clearance);
   opts.Key("seed").Raw(std::to_string(seed));
   opts.Key("samples").Int(samples);
   opts.Key("start").Raw(start ? std::to_string(*start) : std::string("null"));
@@ -340,6 +371,7 @@ std::string InputFingerprint(std::string_view inputs, const graph::ContactStateG
   opts.Key("sample_translation").Double(sample_translation);
   opts.Key("sample_rotation").Double(sample_rotation);
   opts.Key("sample_max_steps").Int(sample_max_steps);
+  opts.Key("spread_max_steps").Int(spread_max_steps);
   h.Add(opts.Finish());
   return h.Hex();
 }
@@ -361,6 +393,23 @@ std::string NodeRecordLine(const NodeResult& n) {
   for (size_t i = 0; i < n.candidates.size(); ++i) {
     if (i) l.Raw(",");
     l.Vector(n.candidates[i]);
+  }
+  l.Raw("]");
+  l.Key("further").Raw("[");
+  for (size_t i = 0; i < n.further.size(); ++i) {
+    const StateConfiguration& c = n.further[i];
+    if (i) l.Raw(",");
+    l.Raw("{");
+    l.Key("origin").String(std::string(ConfigOriginName(c.origin)));
+    l.Key("sample").Int(c.sample);
+    l.Key("source").Int(c.source);
+    l.Key("X_BA").PoseValue(c.X_BA);
+    l.Key("candidates").Raw("[");
+    for (size_t k = 0; k < c.candidates.size(); ++k) {
+      if (k) l.Raw(",");
+      l.Vector(c.candidates[k]);
+    }
+    l.Raw("]}");
   }
   l.Raw("]");
   l.Key("seconds").Double(n.seconds);
@@ -386,6 +435,9 @@ std::string ArcRecordLine(const ArcResult& a) {
       .Raw("]");
   l.Key("steps").Int(a.steps);
   l.Key("escapes").Int(a.escapes);
+  l.Key("start_configuration").Int(a.start_configuration);
+  l.Key("target_configuration").Int(a.target_configuration);
+  l.Key("attempts").Int(a.attempts);
   l.Key("seconds").Double(a.seconds);
   // The CFs along the trajectory, each once; every point names its CF by index.
   std::vector<const contact::ContactFormation*> cfs;

@@ -104,6 +104,11 @@ std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
       io::WriteFileAtomically(staging / ArcCsvName(a.from, a.to),
                               TrajectoryCsv(a.trajectory, result.joint_names));
     }
+    fs::create_directory(staging / "joins");
+    for (const JoinMotion& j : result.joins) {
+      io::WriteFileAtomically(staging / JoinCsvName(result.nodes[j.node].id, j.from, j.to),
+                              TrajectoryCsv(j.trajectory, result.joint_names));
+    }
     const std::string dot = ResultToDot(graph, result);
     io::WriteFileAtomically(staging / "graph.dot", dot);
     bool svg = true;
@@ -115,11 +120,14 @@ std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
     }
     io::WriteFileAtomically(staging / "result.json", ResultToJson(result).dump(2) + "\n");
 
-    // Into place: the arcs folder (the previous one moved aside first, then removed), the
+    // Into place: the arcs and joins folders (the previous ones moved aside first, then
+    // removed), the
     // drawings, result.json last.
-    const fs::path old_arcs = staging / "old-arcs";
-    if (fs::exists(out_dir / "arcs")) fs::rename(out_dir / "arcs", old_arcs);
-    fs::rename(staging / "arcs", out_dir / "arcs");
+    for (const char* folder : {"arcs", "joins"}) {
+      const fs::path old = staging / StrCat("old-", folder);
+      if (fs::exists(out_dir / folder)) fs::rename(out_dir / folder, old);
+      fs::rename(staging / folder, out_dir / folder);
+    }
     fs::rename(staging / "graph.dot", out_dir / "graph.dot");
     if (svg) {
       fs::rename(staging / "graph.svg", out_dir / "graph.svg");
@@ -157,6 +165,10 @@ void AppendNumber(std::string& out, double v) {
 
 std::string ArcCsvName(int from, int to) { return StrCat("arcs/arc_", from, "_", to, ".csv"); }
 
+std::string JoinCsvName(int node_id, int from, int to) {
+  return StrCat("joins/join_", node_id, "_", from, "_", to, ".csv");
+}
+
 std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajectory,
                           const std::vector<std::string>& joint_names) {
   std::string out = "step,phase";
@@ -178,11 +190,80 @@ std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajector
   return out;
 }
 
+namespace {
+
+// Every configuration of each node as the reachability search numbers them (ConfigRef): the
+// node check's, then the witness ends of the feasible arcs into it; whether each was reached.
+std::vector<nlohmann::json> ConfigurationsJson(const VerifyResult& r) {
+  std::map<int, size_t> index_of_id;
+  for (size_t i = 0; i < r.nodes.size(); ++i) index_of_id[r.nodes[i].id] = i;
+  std::set<ConfigRef> reached;
+  for (const ReachedConfig& c : r.reached) reached.insert(c.config);
+  std::vector<nlohmann::json> out(r.nodes.size(), nlohmann::json::array());
+  for (size_t i = 0; i < r.nodes.size(); ++i) {
+    const NodeResult& n = r.nodes[i];
+    for (int k = 0; k < NumConfigurations(n); ++k) {
+      nlohmann::json c = {{"config", PoseToJson(ConfigurationPose(n, k))},
+                          {"q", VectorJson(ConfigurationQ(n, k))},
+                          {"reached", reached.count({static_cast<int>(i), k}) > 0}};
+      if (k == 0) {
+        c["origin"] = n.sample > 0 ? "sample" : "own";
+        if (n.sample > 0) c["sample"] = n.sample;
+      } else {
+        const StateConfiguration& f = n.further[k - 1];
+        c["origin"] = ConfigOriginName(f.origin);
+        if (f.origin == ConfigOrigin::kSample) c["sample"] = f.sample;
+        if (f.origin == ConfigOrigin::kLifted) c["source"] = f.source;
+      }
+      out[i].push_back(std::move(c));
+    }
+  }
+  // Arc ends, in graph order (their indices follow the node check's configurations).
+  for (const ArcResult& a : r.arcs) {
+    if (a.status != ArcStatus::kFeasible || a.trajectory.empty() ||
+        r.arc_check == ArcCheck::kStrict) {
+      continue;
+    }
+    const size_t i = index_of_id.at(a.to);
+    const control::TrajectoryPoint& end = a.trajectory.back();
+    out[i].push_back({{"origin", ConfigOriginName(ConfigOrigin::kArc)},
+                      {"arc", {{"from", a.from}, {"to", a.to}}},
+                      {"config", PoseToJson(r.X_WB.inverse() * end.X_WA)},
+                      {"q", VectorJson(end.q)},
+                      {"reached", reached.count({static_cast<int>(i), a.end_configuration}) > 0}});
+  }
+  return out;
+}
+
+nlohmann::json SegmentJson(const VerifyResult& r, const ChainSegment& s) {
+  if (s.kind == ChainSegment::Kind::kJoin) {
+    const JoinMotion& j = r.joins[s.index];
+    const int id = r.nodes[j.node].id;
+    return {{"kind", "join"},
+            {"node", id},
+            {"from", j.from},
+            {"to", j.to},
+            {"trajectory", JoinCsvName(id, j.from, j.to)}};
+  }
+  const ArcResult& a = r.arcs[s.index];
+  return {{"kind", "arc"},
+          {"from", a.from},
+          {"to", a.to},
+          {"reversed", s.reversed},
+          {"trajectory", ArcCsvName(a.from, a.to)}};
+}
+
+}  // namespace
+
 nlohmann::json ResultToJson(const VerifyResult& r) {
   nlohmann::json nodes = nlohmann::json::array();
   std::map<std::string, int> node_reasons, arc_reasons;
   int feasible_nodes = 0;
-  for (const NodeResult& n : r.nodes) {
+  const std::vector<nlohmann::json> configurations = ConfigurationsJson(r);
+  for (size_t i = 0; i < r.nodes.size(); ++i) {
+    const NodeResult& n = r.nodes[i];
+    int reached = 0;
+    for (const nlohmann::json& c : configurations[i]) reached += c["reached"].get<bool>() ? 1 : 0;
     nodes.push_back({{"id", n.id},
                      {"cf", contact::ContactFormationToJson(n.cf)},
                      {"feasible", n.feasible},
@@ -193,7 +274,9 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
                      {"sample", n.sample},
                      {"samples_tried", n.samples_tried},
                      {"ik_solutions", n.ik_solutions},
-                     {"usable_solutions", static_cast<int>(n.candidates.size())}});
+                     {"usable_solutions", static_cast<int>(n.candidates.size())},
+                     {"configurations", configurations[i]},
+                     {"reached_configurations", reached}});
     if (n.feasible) {
       ++feasible_nodes;
     } else {
@@ -216,30 +299,60 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
          {"steps", a.steps},
          {"phase_steps", a.phase_steps},
          {"failed_phase", a.failed_phase},
-         {"escapes", a.escapes}});
+         {"escapes", a.escapes},
+         {"attempts", a.attempts},
+         {"start_configuration", a.start_configuration},
+         {"target_configuration", a.target_configuration},
+         {"end_configuration",
+          a.end_configuration >= 0 ? nlohmann::json(a.end_configuration) : nlohmann::json()}});
+  }
+  nlohmann::json joins = nlohmann::json::array();
+  for (const JoinMotion& j : r.joins) {
+    const int id = r.nodes[j.node].id;
+    joins.push_back({{"node", id},
+                     {"from", j.from},
+                     {"to", j.to},
+                     {"steps", j.steps},
+                     {"trajectory", JoinCsvName(id, j.from, j.to)}});
+  }
+  nlohmann::json chains = nlohmann::json::array();
+  for (size_t i = 0; i < r.nodes.size(); ++i) {
+    if (!std::binary_search(r.reachable_nodes.begin(), r.reachable_nodes.end(), r.nodes[i].id)) {
+      continue;
+    }
+    nlohmann::json segments = nlohmann::json::array();
+    for (const ChainSegment& s : ChainTo(r, static_cast<int>(i))) {
+      segments.push_back(SegmentJson(r, s));
+    }
+    chains.push_back({{"node", r.nodes[i].id}, {"segments", std::move(segments)}});
   }
   nlohmann::json reachable_arcs = nlohmann::json::array();
   for (const auto& [f, t] : r.reachable_arcs) reachable_arcs.push_back({{"from", f}, {"to", t}});
-  return {{"format", "cfverify.result/1"},
-          {"mode", ModeName(r.mode)},
-          {"seed", r.seed},
-          {"samples", r.samples},
-          {"joints", r.joint_names},
-          {"start", r.start ? nlohmann::json(*r.start) : nlohmann::json()},
-          {"nodes", nodes},
-          {"arcs", arcs},
-          {"reachable", {{"nodes", r.reachable_nodes}, {"arcs", reachable_arcs}}},
-          {"counts",
-           {{"nodes", r.nodes.size()},
-            {"feasible_nodes", feasible_nodes},
-            {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
-            {"arcs", r.arcs.size()},
-            {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
-            {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
-            {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
-            {"reachable_nodes", r.reachable_nodes.size()},
-            {"reachable_arcs", r.reachable_arcs.size()}}},
-          {"reasons", {{"nodes", node_reasons}, {"arcs", arc_reasons}}}};
+  return {
+      {"format", "cfverify.result/1"},
+      {"mode", ModeName(r.mode)},
+      {"arc_check", ArcCheckName(r.arc_check)},
+      {"seed", r.seed},
+      {"samples", r.samples},
+      {"joints", r.joint_names},
+      {"start", r.start ? nlohmann::json(*r.start) : nlohmann::json()},
+      {"start_configuration",
+       r.reached.empty() ? nlohmann::json() : nlohmann::json(r.reached.front().config.config)},
+      {"nodes", nodes},
+      {"arcs", arcs},
+      {"reachable", {{"nodes", r.reachable_nodes}, {"arcs", reachable_arcs}, {"chains", chains}}},
+      {"joins", joins},
+      {"counts",
+       {{"nodes", r.nodes.size()},
+        {"feasible_nodes", feasible_nodes},
+        {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
+        {"arcs", r.arcs.size()},
+        {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
+        {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
+        {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
+        {"reachable_nodes", r.reachable_nodes.size()},
+        {"reachable_arcs", r.reachable_arcs.size()}}},
+      {"reasons", {{"nodes", node_reasons}, {"arcs", arc_reasons}}}};
 }
 
 std::string Summary(const VerifyResult& r) {

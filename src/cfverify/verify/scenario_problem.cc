@@ -9,6 +9,10 @@ namespace cfverify::verify {
 VerifyOptions VerifyOptionsOf(const scenario::VerifySpec& spec) {
   VerifyOptions o;
   o.mode = ParseMode(spec.mode);
+  o.arc_check = ParseArcCheck(spec.arc_check);
+  o.configurations = spec.configurations;
+  o.arc_attempts = spec.arc_attempts;
+  o.free_clearance = spec.free_clearance;
   o.start = spec.start;
   o.samples = spec.samples;
   o.seed = spec.seed;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -21,6 +22,7 @@
 #include "cfverify/robot/collision.h"
 #include "cfverify/robot/ik.h"
 #include "cfverify/robot/kinematics.h"
+#include "cfverify/verify/verify_internal.h"
 
 namespace cfverify::verify {
 
@@ -37,6 +39,43 @@ Mode ParseMode(std::string_view name) {
   if (name == "parallel") return Mode::kParallel;
   throw Error(ErrorCode::kInvalidArgument,
               StrCat("mode: expected traversal or parallel, got '", name, "'"));
+}
+
+std::string_view ArcCheckName(ArcCheck check) {
+  return check == ArcCheck::kStrict ? "strict" : "relaxation";
+}
+
+ArcCheck ParseArcCheck(std::string_view name) {
+  if (name == "relaxation") return ArcCheck::kRelaxation;
+  if (name == "strict") return ArcCheck::kStrict;
+  throw Error(ErrorCode::kInvalidArgument,
+              StrCat("arc_check: expected relaxation or strict, got '", name, "'"));
+}
+
+std::string_view ConfigOriginName(ConfigOrigin origin) {
+  switch (origin) {
+    case ConfigOrigin::kOwn:
+      return "own";
+    case ConfigOrigin::kSample:
+      return "sample";
+    case ConfigOrigin::kLifted:
+      return "lifted";
+    case ConfigOrigin::kArc:
+      return "arc";
+  }
+  return "?";
+}
+
+int NumConfigurations(const NodeResult& node) {
+  return node.feasible ? 1 + static_cast<int>(node.further.size()) : 0;
+}
+
+const Pose& ConfigurationPose(const NodeResult& node, int k) {
+  return k == 0 ? node.X_BA : node.further.at(k - 1).X_BA;
+}
+
+const Eigen::VectorXd& ConfigurationQ(const NodeResult& node, int k) {
+  return k == 0 ? node.q : node.further.at(k - 1).q;
 }
 
 std::string_view NodeReasonName(NodeReason reason) {
@@ -99,6 +138,66 @@ bool ParseArcReason(std::string_view name, ArcResult& arc) {
   arc.motion = control::MotionStatus::kSuccess;
   return false;
 }
+
+namespace internal {
+
+ArcIndex IndexArcs(const graph::ContactStateGraph& g) {
+  ArcIndex x;
+  x.from.resize(g.arcs.size());
+  x.to.resize(g.arcs.size());
+  x.incident.resize(g.nodes.size());
+  for (size_t k = 0; k < g.arcs.size(); ++k) {
+    x.from[k] = g.IndexOfId(g.arcs[k].from);
+    x.to[k] = g.IndexOfId(g.arcs[k].to);
+    if (x.from[k] < 0 || x.to[k] < 0) {
+      throw Error(ErrorCode::kInvalidGraph, StrCat("verify: arc ", g.arcs[k].from, " -> ",
+                                                   g.arcs[k].to, " names a node not in the graph"));
+    }
+    x.incident[x.from[k]].push_back(static_cast<int>(k));
+    x.incident[x.to[k]].push_back(static_cast<int>(k));
+  }
+  return x;
+}
+
+double ConfigDistance(const ControllerModel& m, const Pose& X_BA_1, const Pose& X_BA_2) {
+  const Vector3d c1 = X_BA_1 * m.p_AC(), c2 = X_BA_2 * m.p_AC();
+  const double angle = Eigen::AngleAxisd(X_BA_1.linear().transpose() * X_BA_2.linear()).angle();
+  return (c1 - c2).norm() + angle * m.max_radius();
+}
+
+double Diagonal(const ControllerModel& m) { return (m.anchors_A()[7] - m.anchors_A()[0]).norm(); }
+
+LiftSpec ComputeLiftSpec(const ControllerModel& held, const VerifyRequest& request) {
+  LiftSpec spec;
+  spec.b_top = -std::numeric_limits<double>::infinity();
+  for (const Vector3d& v : held.b().poly().mesh().vertices_P) {
+    spec.b_top = std::max(spec.b_top, (held.X_WB() * v).z());
+  }
+  spec.clearance = request.free_clearance > 0 ? request.free_clearance : 0.25 * Diagonal(held);
+  return spec;
+}
+
+// X_BA moved along the base frame's z axis until A's lowest point is the clearance above B's
+// highest one (unchanged when it already is).
+Pose Lifted(const ControllerModel& held, const LiftSpec& spec, const Pose& X_BA) {
+  const Pose X_WA = held.X_WB() * X_BA;
+  double a_low = std::numeric_limits<double>::infinity();
+  for (const Vector3d& v : held.a().poly().mesh().vertices_P) {
+    a_low = std::min(a_low, (X_WA * v).z());
+  }
+  const double shift = spec.b_top + spec.clearance - a_low;
+  if (shift <= 0) return X_BA;
+  return held.X_WB().inverse() * Eigen::Translation3d(0, 0, shift) * X_WA;
+}
+
+}  // namespace internal
+
+using internal::ArcIndex;
+using internal::ComputeLiftSpec;
+using internal::ConfigDistance;
+using internal::Diagonal;
+using internal::Lifted;
+using internal::LiftSpec;
 
 namespace {
 
@@ -265,9 +364,109 @@ Pose PerturbedPose(const ControllerModel& m, const Pose& X_BA, double translatio
          Eigen::Translation3d(-m.p_AC());
 }
 
-double Diagonal(const ControllerModel& m) { return (m.anchors_A()[7] - m.anchors_A()[0]).norm(); }
+// The free state's lifted configurations: A clear of B in the orientation (and above the
+// position) of the node's own configuration, then of each neighbour's, while fewer than
+// `wanted` configurations are kept.
+void AddLiftedConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::GraphNode& node,
+                             const std::vector<const graph::GraphNode*>& neighbours,
+                             const VerifyRequest& request, std::uint64_t node_seed, NodeResult& r) {
+  const LiftSpec spec = ComputeLiftSpec(*p.held, request);
+  std::vector<std::pair<int, Pose>> sources{{node.id, node.X_BA}};
+  for (const graph::GraphNode* n : neighbours) sources.emplace_back(n->id, n->X_BA);
+  int tried = 0;
+  for (const auto& [source, X_BA_source] : sources) {
+    if (static_cast<int>(r.further.size()) + (r.feasible ? 1 : 0) >= request.configurations) {
+      break;
+    }
+    const Pose X_BA = Lifted(*p.held, spec, X_BA_source);
+    ++tried;
+    ConfigOutcome c = CheckConfiguration(p, tws, r.cf, X_BA, node_seed ^ (0x6c696674ULL + tried));
+    if (c.candidates.empty()) continue;
+    StateConfiguration sc;
+    sc.origin = ConfigOrigin::kLifted;
+    sc.source = source;
+    sc.X_BA = X_BA;
+    sc.candidates = std::move(c.candidates);
+    r.further.push_back(std::move(sc));
+  }
+}
+
+// Sampling motions from the node's configuration: the first usable sample becomes the node's
+// configuration when its own has none; further ones are kept (relaxation arc check) until the
+// node holds request.configurations.
+void SampleConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::GraphNode& node,
+                          const VerifyRequest& request, const Envelope& envelope,
+                          std::uint64_t node_seed, NodeResult& r) {
+  const bool spread = request.arc_check == ArcCheck::kRelaxation;
+  auto enough = [&] {
+    return r.feasible && (!spread || NumConfigurations(r) >= request.configurations);
+  };
+  if (request.samples <= 0 || p.free == nullptr || enough()) return;
+  const ControllerModel& free = *p.free;
+  std::mt19937_64 rng(node_seed);
+  const double translation =
+      request.sample_translation > 0 ? request.sample_translation : 0.5 * Diagonal(free);
+  std::map<std::string, int> histogram;
+  for (int k = 1; k <= request.samples && !enough(); ++k) {
+    const Pose X_BA_goal =
+        PerturbedPose(free, node.X_BA, translation, request.sample_rotation, rng);
+    const Pose X_base_A_goal = p.held->X_WB() * X_BA_goal;
+    if (!envelope.Contains(X_base_A_goal * free.p_AC())) {
+      ++histogram["outside the work envelope"];
+      continue;
+    }
+    control::MotionTask task;
+    task.constraining = r.cf;
+    task.goal_points = control::PoseGoalPoints(free, free.X_WB() * X_BA_goal);
+    task.end = control::RelaxationConfigurationReached{{}, r.cf};
+    task.max_steps = r.feasible ? request.spread_max_steps : request.sample_max_steps;
+    task.escapes = false;
+    control::MotionState state;
+    state.X_WA = free.X_WB() * node.X_BA;
+    ++r.samples_tried;
+    control::MotionResult motion;
+    try {
+      motion = control::RunMotion(free, tws.Free(p), task, state, rng);
+    } catch (const Error& e) {
+      ++histogram[StrCat("motion rejected: ", e.what())];
+      continue;
+    }
+    if (!motion.ok()) {
+      ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
+      continue;
+    }
+    const Pose X_BA_sample = free.X_WB().inverse() * state.X_WA;
+    ConfigOutcome s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
+    if (s.candidates.empty()) {
+      ++histogram[std::string(NodeReasonName(s.reason))];
+    } else if (!r.feasible) {
+      r.feasible = true;
+      r.reason = NodeReason::kNone;
+      r.message = StrCat(r.message, "; sample ", k, " is feasible");
+      r.sample = k;
+      r.X_BA = X_BA_sample;
+      r.ik_solutions = s.ik_solutions;
+      r.candidates = std::move(s.candidates);
+    } else {
+      StateConfiguration sc;
+      sc.origin = ConfigOrigin::kSample;
+      sc.sample = k;
+      sc.X_BA = X_BA_sample;
+      sc.candidates = std::move(s.candidates);
+      r.further.push_back(std::move(sc));
+    }
+  }
+  if (!r.feasible) {
+    std::string list;
+    for (const auto& [what, count] : histogram) {
+      list += StrCat(list.empty() ? "" : ", ", count, " ", what);
+    }
+    r.message = StrCat(r.message, "; ", request.samples, " sampled configurations: ", list);
+  }
+}
 
 NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphNode& node,
+                     const std::vector<const graph::GraphNode*>& neighbours,
                      const VerifyOptions& options, const Envelope& envelope) {
   const auto t0 = std::chrono::steady_clock::now();
   NodeResult r;
@@ -282,66 +481,25 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
   if (!own.candidates.empty()) {
     r.feasible = true;
     r.candidates = std::move(own.candidates);
-    r.seconds = Seconds(t0);
-    return r;
+  } else {
+    r.reason = own.reason;
+    r.message = StrCat("its configuration: ", own.message);
   }
-  r.reason = own.reason;
-  r.message = StrCat("its configuration: ", own.message);
-  if (options.samples > 0 && p.free != nullptr && own.reason != NodeReason::kNotCfCompliant) {
-    const ControllerModel& free = *p.free;
-    std::mt19937_64 rng(node_seed);
-    const double translation =
-        options.sample_translation > 0 ? options.sample_translation : 0.5 * Diagonal(free);
-    std::map<std::string, int> histogram;
-    for (int k = 1; k <= options.samples; ++k) {
-      const Pose X_BA_goal =
-          PerturbedPose(free, node.X_BA, translation, options.sample_rotation, rng);
-      const Pose X_base_A_goal = p.held->X_WB() * X_BA_goal;
-      if (!envelope.Contains(X_base_A_goal * free.p_AC())) {
-        ++histogram["outside the work envelope"];
-        continue;
-      }
-      control::MotionTask task;
-      task.constraining = r.cf;
-      task.goal_points = control::PoseGoalPoints(free, free.X_WB() * X_BA_goal);
-      task.end = control::RelaxationConfigurationReached{{}, r.cf};
-      task.max_steps = options.sample_max_steps;
-      task.escapes = false;
-      control::MotionState state;
-      state.X_WA = free.X_WB() * node.X_BA;
-      ++r.samples_tried;
-      control::MotionResult motion;
-      try {
-        motion = control::RunMotion(free, tws.Free(p), task, state, rng);
-      } catch (const Error& e) {
-        ++histogram[StrCat("motion rejected: ", e.what())];
-        continue;
-      }
-      if (!motion.ok()) {
-        ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
-        continue;
-      }
-      const Pose X_BA_sample = free.X_WB().inverse() * state.X_WA;
-      ConfigOutcome s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
-      if (!s.candidates.empty()) {
+  if (own.reason != NodeReason::kNotCfCompliant) {
+    if (options.arc_check == ArcCheck::kRelaxation && r.cf.empty()) {
+      AddLiftedConfigurations(p, tws, node, neighbours, options, node_seed, r);
+      if (!r.feasible && !r.further.empty()) {
+        // A lifted configuration stands in for an unusable own one.
+        StateConfiguration first = std::move(r.further.front());
+        r.further.erase(r.further.begin());
         r.feasible = true;
         r.reason = NodeReason::kNone;
-        r.message = StrCat(r.message, "; sample ", k, " is feasible");
-        r.sample = k;
-        r.X_BA = X_BA_sample;
-        r.ik_solutions = s.ik_solutions;
-        r.candidates = std::move(s.candidates);
-        break;
+        r.message = StrCat(r.message, "; a lifted configuration is feasible");
+        r.X_BA = first.X_BA;
+        r.candidates = std::move(first.candidates);
       }
-      ++histogram[std::string(NodeReasonName(s.reason))];
     }
-    if (!r.feasible) {
-      std::string list;
-      for (const auto& [what, count] : histogram) {
-        list += StrCat(list.empty() ? "" : ", ", count, " ", what);
-      }
-      r.message = StrCat(r.message, "; ", options.samples, " sampled configurations: ", list);
-    }
+    SampleConfigurations(p, tws, node, options, envelope, node_seed, r);
   }
   r.seconds = Seconds(t0);
   return r;
@@ -476,10 +634,22 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
     }
   }
   if (restored) *restored = num_restored;
+  // Each node's neighbours in the graph (by id), for the free state's lifted configurations.
+  std::vector<std::vector<const graph::GraphNode*>> neighbours(g.nodes.size());
+  for (const graph::GraphArc& a : g.arcs) {
+    const int f = g.IndexOfId(a.from), t = g.IndexOfId(a.to);
+    if (f < 0 || t < 0) continue;  // Verify reports it
+    neighbours[f].push_back(&g.nodes[t]);
+    neighbours[t].push_back(&g.nodes[f]);
+  }
+  for (auto& list : neighbours) {
+    std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->id < b->id; });
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
   Hooks hooks(options);
   ParallelFor(p, Threads(options), todo.size(), [&](size_t k, ThreadWorkspace& ws) {
     const size_t i = todo[k];
-    nodes[i] = CheckNode(p, ws, g.nodes[i], options, envelope);
+    nodes[i] = CheckNode(p, ws, g.nodes[i], neighbours[i], options, envelope);
     hooks.NodeDone(nodes[i]);
     if (progress) progress->Node();
   });
@@ -516,6 +686,9 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
     if (nodes[i].feasible && (!start_index || static_cast<int>(i) != *start_index)) {
       nodes[i].q = nodes[i].candidates[robot::NearestSolution(nodes[i].candidates, reference)];
     }
+    for (StateConfiguration& c : nodes[i].further) {
+      c.q = c.candidates[robot::NearestSolution(c.candidates, reference)];
+    }
   }
   if (start) {
     *start = options.start
@@ -532,8 +705,35 @@ std::vector<NodeResult> CheckNodes(const Problem& problem, const VerifyOptions& 
   return CheckNodesImpl(problem, options, start, nullptr);
 }
 
+namespace {
+
+// One held relaxation; fills the motion fields of r (not from, to, the configurations).
+void RunArcMotion(const Problem& p, ControllerWorkspace& ws, const control::RelaxationRequest& req,
+                  std::uint64_t motion_seed, ArcResult& r) {
+  std::mt19937_64 rng(motion_seed);
+  try {
+    control::RelaxationResult rr = control::RunRelaxation(*p.held, ws, req, rng);
+    r.failed_phase = rr.failed_phase;
+    r.phase_steps = rr.steps;
+    r.steps = rr.steps[0] + rr.steps[1] + rr.steps[2];
+    r.escapes = rr.escapes;
+    r.message = rr.message;
+    r.trajectory = std::move(rr.trajectory);
+    r.reason = rr.ok() ? ArcReason::kNone : ArcReason::kMotionFailed;
+    r.motion = rr.status;
+    r.status = rr.ok() ? ArcStatus::kFeasible : ArcStatus::kInfeasible;
+  } catch (const Error& e) {
+    r.status = ArcStatus::kInfeasible;
+    r.reason = ArcReason::kInvalidRequest;
+    r.motion = control::MotionStatus::kSuccess;
+    r.message = e.what();
+  }
+}
+
+}  // namespace
+
 ArcResult CheckArc(const Problem& p, ControllerWorkspace& ws, const NodeResult& from,
-                   const NodeResult& to, std::uint64_t seed) {
+                   const NodeResult& to, const VerifyRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   ArcResult r;
   r.from = from.id;
@@ -545,62 +745,72 @@ ArcResult CheckArc(const Problem& p, ControllerWorkspace& ws, const NodeResult& 
     r.message = StrCat("node ", bad.id, " is infeasible (", NodeReasonName(bad.reason), ")");
     return r;
   }
+  const std::uint64_t arc_seed =
+      MixSeed(request.seed, static_cast<std::uint64_t>(from.id), static_cast<std::uint64_t>(to.id));
   control::RelaxationRequest req;
   req.from = from.cf;
   req.to = to.cf;
-  req.q_start = from.q;
-  req.q_goal = to.q;
-  std::mt19937_64 rng(
-      MixSeed(seed, static_cast<std::uint64_t>(from.id), static_cast<std::uint64_t>(to.id)));
-  try {
-    control::RelaxationResult rr = control::RunRelaxation(*p.held, ws, req, rng);
-    r.failed_phase = rr.failed_phase;
-    r.phase_steps = rr.steps;
-    r.steps = rr.steps[0] + rr.steps[1] + rr.steps[2];
-    r.escapes = rr.escapes;
-    r.message = rr.message;
-    r.trajectory = std::move(rr.trajectory);
-    if (rr.ok()) {
-      r.status = ArcStatus::kFeasible;
-    } else {
-      r.status = ArcStatus::kInfeasible;
-      r.reason = ArcReason::kMotionFailed;
-      r.motion = rr.status;
+  if (request.arc_check == ArcCheck::kStrict) {
+    req.q_start = from.q;
+    req.q_goal = to.q;
+    r.attempts = 1;
+    RunArcMotion(p, ws, req, arc_seed, r);
+    r.seconds = Seconds(t0);
+    return r;
+  }
+
+  // The (start, target) pairs, nearest first. Without ECs to make (CF_j free of contact) the
+  // target does not change the motion: one per start.
+  struct Pair {
+    double distance;
+    int a, b;
+  };
+  std::vector<Pair> pairs;
+  const int num_targets = to.cf.empty() ? 1 : NumConfigurations(to);
+  for (int a = 0; a < NumConfigurations(from); ++a) {
+    for (int b = 0; b < num_targets; ++b) {
+      pairs.push_back(
+          {ConfigDistance(*p.held, ConfigurationPose(from, a), ConfigurationPose(to, b)), a, b});
     }
-  } catch (const Error& e) {
-    r.status = ArcStatus::kInfeasible;
-    r.reason = ArcReason::kInvalidRequest;
-    r.message = e.what();
+  }
+  std::stable_sort(pairs.begin(), pairs.end(),
+                   [](const Pair& x, const Pair& y) { return x.distance < y.distance; });
+  if (static_cast<int>(pairs.size()) > std::max(1, request.arc_attempts)) {
+    pairs.resize(std::max(1, request.arc_attempts));
+  }
+  req.end = control::RelaxationEnd::kInCfj;
+  req.max_steps = request.arc_max_steps;
+  ArcResult first_failure;
+  std::map<std::string, int> failures;
+  for (size_t t = 0; t < pairs.size(); ++t) {
+    ArcResult attempt = r;
+    attempt.start_configuration = pairs[t].a;
+    attempt.target_configuration = pairs[t].b;
+    attempt.attempts = static_cast<int>(t) + 1;
+    req.q_start = ConfigurationQ(from, pairs[t].a);
+    req.q_goal = ConfigurationQ(to, pairs[t].b);
+    RunArcMotion(p, ws, req, t == 0 ? arc_seed : MixSeed(arc_seed, t), attempt);
+    if (attempt.status == ArcStatus::kFeasible) {
+      attempt.seconds = Seconds(t0);
+      return attempt;
+    }
+    ++failures[std::string(ArcReasonName(attempt))];
+    if (t == 0) first_failure = std::move(attempt);
+  }
+  r = std::move(first_failure);
+  r.attempts = static_cast<int>(pairs.size());
+  if (pairs.size() > 1) {
+    std::string list;
+    for (const auto& [what, count] : failures) {
+      list += StrCat(list.empty() ? "" : ", ", count, " ", what);
+    }
+    r.message = StrCat(r.message, " (", pairs.size(), " attempts: ", list, ")");
   }
   r.seconds = Seconds(t0);
   return r;
 }
 
 namespace {
-
-// The graph's arcs by node index: their ends, and the arcs incident to each node.
-struct ArcIndex {
-  std::vector<int> from, to;
-  std::vector<std::vector<int>> incident;
-};
-
-ArcIndex IndexArcs(const graph::ContactStateGraph& g) {
-  ArcIndex x;
-  x.from.resize(g.arcs.size());
-  x.to.resize(g.arcs.size());
-  x.incident.resize(g.nodes.size());
-  for (size_t k = 0; k < g.arcs.size(); ++k) {
-    x.from[k] = g.IndexOfId(g.arcs[k].from);
-    x.to[k] = g.IndexOfId(g.arcs[k].to);
-    if (x.from[k] < 0 || x.to[k] < 0) {
-      throw Error(ErrorCode::kInvalidGraph, StrCat("verify: arc ", g.arcs[k].from, " -> ",
-                                                   g.arcs[k].to, " names a node not in the graph"));
-    }
-    x.incident[x.from[k]].push_back(static_cast<int>(k));
-    x.incident[x.to[k]].push_back(static_cast<int>(k));
-  }
-  return x;
-}
 
 // Feasibility-Check (paper, section VII): from each reached state, every arc to a feasible
 // neighbour not yet labelled is checked (from its more constrained end, whichever end the
@@ -640,35 +850,6 @@ void Traverse(const ArcIndex& x, int start_index, std::vector<ArcResult>& arcs, 
   }
 }
 
-// The reachable subgraph: the start's component over feasible arcs, sorted.
-void CollectReachable(const ArcIndex& x, int start_index, VerifyResult& result) {
-  std::vector<char> reached(x.incident.size(), 0);
-  std::vector<int> stack{start_index};
-  reached[start_index] = 1;
-  while (!stack.empty()) {
-    const int n = stack.back();
-    stack.pop_back();
-    for (int k : x.incident[n]) {
-      if (result.arcs[k].status != ArcStatus::kFeasible) continue;
-      const int m = x.from[k] == n ? x.to[k] : x.from[k];
-      if (!reached[m]) {
-        reached[m] = 1;
-        stack.push_back(m);
-      }
-    }
-  }
-  for (size_t i = 0; i < reached.size(); ++i) {
-    if (reached[i]) result.reachable_nodes.push_back(result.nodes[i].id);
-  }
-  for (size_t k = 0; k < result.arcs.size(); ++k) {
-    if (result.arcs[k].status == ArcStatus::kFeasible && reached[x.from[k]]) {
-      result.reachable_arcs.emplace_back(result.arcs[k].from, result.arcs[k].to);
-    }
-  }
-  std::sort(result.reachable_nodes.begin(), result.reachable_nodes.end());
-  std::sort(result.reachable_arcs.begin(), result.reachable_arcs.end());
-}
-
 }  // namespace
 
 VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
@@ -677,6 +858,8 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
   const graph::ContactStateGraph& g = *p.graph;
   VerifyResult result;
   result.mode = options.mode;
+  result.arc_check = options.arc_check;
+  result.X_WB = p.held->X_WB();
   result.seed = options.seed;
   result.samples = options.samples;
   for (const robot::JointInfo& j : p.held->robot().joints()) result.joint_names.push_back(j.name);
@@ -688,7 +871,7 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
   const auto t_arcs = std::chrono::steady_clock::now();
 
   // Arcs: an arc with an infeasible end is infeasible without a motion.
-  const ArcIndex x = IndexArcs(g);
+  const ArcIndex x = internal::IndexArcs(g);
   result.arcs.resize(g.arcs.size());
   for (size_t k = 0; k < g.arcs.size(); ++k) {
     ArcResult& a = result.arcs[k];
@@ -719,7 +902,7 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
     ParallelFor(p, Threads(options), todo.size(), [&](size_t i, ThreadWorkspace& ws) {
       const int k = todo[i];
       result.arcs[k] =
-          CheckArc(p, ws.Held(p), result.nodes[x.from[k]], result.nodes[x.to[k]], options.seed);
+          CheckArc(p, ws.Held(p), result.nodes[x.from[k]], result.nodes[x.to[k]], options);
       // Only witnesses are kept.
       if (result.arcs[k].status != ArcStatus::kFeasible) {
         result.arcs[k].trajectory = std::vector<control::TrajectoryPoint>();
@@ -741,10 +924,71 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
     Traverse(x, start_index, result.arcs, progress, check_batch);
   }
 
-  if (start_ok) CollectReachable(x, start_index, result);
+  // Where each witness ends among its to-state's configurations: after the node check's ones,
+  // one per feasible arc in graph order (relaxation); the to-state's chosen one (strict).
+  std::vector<int> next_config(result.nodes.size());
+  for (size_t i = 0; i < result.nodes.size(); ++i) {
+    next_config[i] = NumConfigurations(result.nodes[i]);
+  }
+  for (size_t k = 0; k < result.arcs.size(); ++k) {
+    ArcResult& a = result.arcs[k];
+    if (a.status != ArcStatus::kFeasible) continue;
+    a.end_configuration = options.arc_check == ArcCheck::kRelaxation ? next_config[x.to[k]]++ : 0;
+  }
+  if (start_ok) internal::FindReachable(p, options, x, start_index, result);
   result.arc_seconds = Seconds(t_arcs);
   result.seconds = Seconds(t0);
   return result;
+}
+
+std::string_view ViaName(ReachedConfig::Via via) {
+  switch (via) {
+    case ReachedConfig::Via::kStart:
+      return "start";
+    case ReachedConfig::Via::kJoin:
+      return "join";
+    case ReachedConfig::Via::kArcForward:
+      return "arc";
+    case ReachedConfig::Via::kArcReversed:
+      return "arc_reversed";
+  }
+  return "?";
+}
+
+std::vector<ChainSegment> ChainTo(const VerifyResult& result, int node_index) {
+  int at = -1;
+  for (size_t i = 0; i < result.reached.size(); ++i) {
+    if (result.reached[i].config.node == node_index) {
+      at = static_cast<int>(i);
+      break;
+    }
+  }
+  std::vector<ChainSegment> chain;
+  for (; at >= 0 && result.reached[at].via != ReachedConfig::Via::kStart;
+       at = result.reached[at].parent) {
+    const ReachedConfig& r = result.reached[at];
+    chain.push_back(
+        {r.via == ReachedConfig::Via::kJoin ? ChainSegment::Kind::kJoin : ChainSegment::Kind::kArc,
+         r.index, r.via == ReachedConfig::Via::kArcReversed});
+  }
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+std::vector<control::TrajectoryPoint> ChainTrajectory(const VerifyResult& result,
+                                                      const std::vector<ChainSegment>& chain) {
+  std::vector<control::TrajectoryPoint> out;
+  for (const ChainSegment& s : chain) {
+    const std::vector<control::TrajectoryPoint>& t = s.kind == ChainSegment::Kind::kJoin
+                                                         ? result.joins.at(s.index).trajectory
+                                                         : result.arcs.at(s.index).trajectory;
+    std::vector<control::TrajectoryPoint> segment(t.begin(), t.end());
+    if (s.reversed) std::reverse(segment.begin(), segment.end());
+    size_t first = 0;
+    if (!out.empty() && !segment.empty() && out.back().q == segment.front().q) first = 1;
+    out.insert(out.end(), segment.begin() + static_cast<std::ptrdiff_t>(first), segment.end());
+  }
+  return out;
 }
 
 }  // namespace cfverify::verify

@@ -42,6 +42,18 @@ std::string_view ModeName(Mode mode);  // "traversal", "parallel"
 // Throws Error(kInvalidArgument) for anything but "traversal" or "parallel".
 Mode ParseMode(std::string_view name);
 
+// What makes an arc feasible (docs/verification.md, "Arc check").
+enum class ArcCheck : std::uint8_t {
+  // The held A performs the relaxation (phases 1 and 2) from some configuration of CF_i to some
+  // feasible CF_j-compliant configuration; several start and target configurations are tried.
+  kRelaxation,
+  // The paper's: the three phases from CF_i's chosen configuration to CF_j's.
+  kStrict,
+};
+std::string_view ArcCheckName(ArcCheck check);  // "relaxation", "strict"
+// Throws Error(kInvalidArgument) for anything but "relaxation" or "strict".
+ArcCheck ParseArcCheck(std::string_view name);
+
 struct NodeResult;
 struct ArcResult;
 
@@ -50,12 +62,23 @@ struct ArcResult;
 // compiling when a field is added and not fingerprinted.
 struct VerifyRequest {
   Mode mode = Mode::kTraversal;
+  ArcCheck arc_check = ArcCheck::kRelaxation;
   // Start node id. Default: the node with no contact if the graph has one and it is feasible,
   // else the lowest-id feasible node.
   std::optional<int> start;
-  // Further CF-compliant configurations of A tried per node whose own configuration has no
-  // usable joint vector (0: none).
+  // Sampling motions tried per node: to find a usable configuration when the node's own has
+  // none, and (relaxation arc check) to spread further configurations over the CF (0: none).
   int samples = 20;
+  // Relaxation arc check: the configurations a feasible state keeps from its node check (its
+  // own or first usable sample included; for the free state the lifted ones count too).
+  int configurations = 4;
+  // Relaxation arc check: (start, target) configuration pairs tried per arc, nearest first,
+  // and the step budget of each attempt's phase 1.
+  int arc_attempts = 6;
+  int arc_max_steps = 20000;
+  // The free state's lifted configurations hold A's lowest point this far above B's highest
+  // one, along the base frame's z axis (m; 0: a quarter of A's bounding-box diagonal).
+  double free_clearance = 0.0;
   std::uint64_t seed = 1;
   int threads = 0;  // 0: every core. Never changes a result.
   // Joint vector the IK branch of every node is chosen nearest to. Default: the start node's
@@ -69,7 +92,8 @@ struct VerifyRequest {
   // random axis, with the CF's PCs constraining, until A is at rest.
   double sample_translation = 0.0;
   double sample_rotation = 0.35;
-  int sample_max_steps = 20000;  // step budget of one sampling motion
+  int sample_max_steps = 20000;  // step budget of one sampling motion (a usable configuration)
+  int spread_max_steps = 5000;   // step budget of one sampling motion (a further configuration)
 };
 
 // The request, and how a run reports and resumes: callbacks and restored results, none of which
@@ -108,6 +132,25 @@ enum class NodeReason : std::uint8_t {
 };
 std::string_view NodeReasonName(NodeReason reason);  // "", "unreachable", "link_collision", ...
 
+// Where a configuration of a state comes from.
+enum class ConfigOrigin : std::uint8_t {
+  kOwn,     // the graph's configuration of the node
+  kSample,  // a sampled CF-compliant configuration (StateConfiguration::sample)
+  kLifted,  // the free state: A lifted above B (StateConfiguration::source: whose orientation)
+  kArc,     // where the witness of an arc into the state ends
+};
+std::string_view ConfigOriginName(ConfigOrigin origin);  // "own", "sample", "lifted", "arc"
+
+// A further feasible configuration of a state (node check), beyond its chosen one.
+struct StateConfiguration {
+  ConfigOrigin origin = ConfigOrigin::kSample;
+  int sample = 0;   // kSample: the sample's number
+  int source = -1;  // kLifted: the node whose graph orientation A keeps (-1: none)
+  Pose X_BA = Pose::Identity();
+  std::vector<Eigen::VectorXd> candidates;  // every usable joint vector, in IK order
+  Eigen::VectorXd q;                        // the chosen one (nearest the reference)
+};
+
 struct NodeResult {
   int id = -1;
   contact::ContactFormation cf;
@@ -122,8 +165,17 @@ struct NodeResult {
   // Every usable joint vector of the configuration used, in IK order (the chosen one among
   // them). Not written to result.json.
   std::vector<Eigen::VectorXd> candidates;
+  // Relaxation arc check: further feasible configurations (configuration k >= 1 of the state
+  // is further[k - 1]; configuration 0 is the chosen one above). For the free state the lifted
+  // ones come first.
+  std::vector<StateConfiguration> further;
   double seconds = 0.0;  // wall time of the check (not in result.json)
 };
+
+// The node check's configurations of a feasible node: 0 (X_BA, q) and further[k - 1].
+int NumConfigurations(const NodeResult& node);
+const Pose& ConfigurationPose(const NodeResult& node, int k);
+const Eigen::VectorXd& ConfigurationQ(const NodeResult& node, int k);
 
 // The immutable inputs of a verification. `held` is a held-A model (W = the robot's base);
 // `free` a free-A model of the same parts (any X_WB), used to sample further configurations
@@ -165,6 +217,14 @@ struct ArcResult {
   std::array<int, 3> phase_steps{};
   int steps = 0;  // all phases
   int escapes = 0;
+  // The configurations of the feasible attempt (or of the first one): where it starts in the
+  // from-state, the to-state's configuration whose ECs guided phase 1 (node check indices).
+  int start_configuration = 0;
+  int target_configuration = 0;
+  int attempts = 0;  // motions run
+  // Feasible arcs: the configuration of the to-state its witness ends at, as the reachability
+  // search numbers them (ConfigRef; strict: 0). Set by Verify, -1 otherwise.
+  int end_configuration = -1;
   // The witness motion (feasible arcs): every evaluated state, from the from-node's joint
   // vector to (within the goal tolerance) the to-node's. CheckArc also keeps the states of a
   // failed motion (up to the failure); Verify keeps witnesses only.
@@ -179,30 +239,90 @@ std::string_view ArcReasonName(const ArcResult& arc);
 // Sets arc.reason and arc.motion from such a name. Returns false for a name that is none.
 bool ParseArcReason(std::string_view name, ArcResult& arc);
 
-// The held relaxation from `from`'s joint vector to `to`'s (both must be feasible), with a
-// generator seeded by MixSeed(seed, from id, to id). `ws` must be a workspace of problem.held.
+// The arc check between two feasible nodes (request.arc_check). Strict: the held relaxation
+// from `from`'s chosen joint vector to `to`'s, with a generator seeded by
+// MixSeed(seed, from id, to id). Relaxation: phases 1 and 2 from a configuration of `from`
+// toward the ECs of a configuration of `to`, for up to request.arc_attempts (start, target)
+// pairs nearest first (attempt t > 0 seeded by MixSeed(MixSeed(seed, from, to), t)); the first
+// that succeeds is the witness. `ws` must be a workspace of problem.held.
 ArcResult CheckArc(const Problem& problem, control::ControllerWorkspace& ws, const NodeResult& from,
-                   const NodeResult& to, std::uint64_t seed);
+                   const NodeResult& to, const VerifyRequest& request);
+
+// ---- Chained reachability (docs/verification.md, "Reachability") ----
+
+// A configuration of a state as the reachability search numbers them: the node check's
+// (0 .. NumConfigurations - 1), then one per feasible arc into the state (its witness's end), in
+// graph order.
+struct ConfigRef {
+  int node = -1;    // node index (graph order)
+  int config = -1;  // configuration index within the node
+  friend auto operator<=>(const ConfigRef&, const ConfigRef&) = default;
+};
+
+// A CF-compliant motion inside one state that joins a configuration to a reached one. Its
+// trajectory runs from `from` (reached) to `to`; the free state's are straight Cartesian paths
+// through lifted waypoints, the others compliant motions of the controller.
+struct JoinMotion {
+  int node = -1;  // node index
+  int from = -1, to = -1;
+  int steps = 0;
+  std::vector<control::TrajectoryPoint> trajectory;
+};
+
+// How a configuration was reached: the start, a join inside its state, or an arc's witness
+// (forward: from its from-state's configuration to its end; reversed: from its end back to its
+// start, the relaxation run backwards).
+struct ReachedConfig {
+  enum class Via : std::uint8_t { kStart, kJoin, kArcForward, kArcReversed };
+  ConfigRef config;
+  Via via = Via::kStart;
+  int index = -1;   // kJoin: into VerifyResult::joins; kArc*: the arc index
+  int parent = -1;  // the reached configuration it continues (index into VerifyResult::reached)
+};
 
 // ---- The whole verification ----
 
 struct VerifyResult {
   Mode mode = Mode::kTraversal;
+  ArcCheck arc_check = ArcCheck::kRelaxation;
   std::uint64_t seed = 1;
   int samples = 0;
   std::vector<std::string> joint_names;
+  Pose X_WB = Pose::Identity();   // B in the robot's base frame (configurations are X_BA)
   std::vector<NodeResult> nodes;  // in graph order
   std::vector<ArcResult> arcs;    // in graph order
   std::optional<int> start;
   std::vector<int> reachable_nodes;                 // sorted ids, start included
   std::vector<std::pair<int, int>> reachable_arcs;  // feasible arcs among them, sorted
-  double seconds = 0.0;                             // wall time (not in result.json)
-  double node_seconds = 0.0, arc_seconds = 0.0;     // wall time of the two stages
-  int nodes_restored = 0, arcs_restored = 0;        // taken from VerifyOptions::restored_*
+  // Every reached configuration in the order reached (the start configuration first), and the
+  // join motions the chains use. The chain of a reachable state: follow `parent` from its first
+  // reached configuration back to the start.
+  std::vector<ReachedConfig> reached;
+  std::vector<JoinMotion> joins;
+  double seconds = 0.0;                          // wall time (not in result.json)
+  double node_seconds = 0.0, arc_seconds = 0.0;  // wall time of the two stages
+  int nodes_restored = 0, arcs_restored = 0;     // taken from VerifyOptions::restored_*
 };
 
 // Node checks, then the traversal or the parallel arc checks, then the reachable subgraph.
 VerifyResult Verify(const Problem& problem, const VerifyOptions& options);
+
+// One segment of the chain of motions that reaches a state.
+struct ChainSegment {
+  enum class Kind : std::uint8_t { kJoin, kArc };
+  Kind kind = Kind::kArc;
+  int index = -1;         // into VerifyResult::joins or ::arcs
+  bool reversed = false;  // kArc: the witness run backwards (from its end to its start)
+};
+// The chain from the start configuration to the node's first reached configuration (node index;
+// empty for the start node and for a node not reached).
+std::vector<ChainSegment> ChainTo(const VerifyResult& result, int node_index);
+// The joint motion of a chain: the segments' trajectories in order (reversed ones backwards),
+// each segment's first state dropped where it repeats the previous one's last.
+std::vector<control::TrajectoryPoint> ChainTrajectory(const VerifyResult& result,
+                                                      const std::vector<ChainSegment>& chain);
+// "start", "join", "arc", "arc_reversed".
+std::string_view ViaName(ReachedConfig::Via via);
 
 // ---- Output (docs/verification.md) ----
 
@@ -219,6 +339,8 @@ std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajector
 
 // "arcs/arc_<from>_<to>.csv".
 std::string ArcCsvName(int from, int to);
+// "joins/join_<node id>_<from configuration>_<to configuration>.csv".
+std::string JoinCsvName(int node_id, int from, int to);
 
 // The drawing like the paper's Fig. 2: feasible arcs solid, infeasible dashed, unchecked
 // dotted gray, the reachable subgraph bold; infeasible nodes dashed with their reason.

@@ -22,6 +22,7 @@
 #include "cfverify/control/test_cases.h"
 #include "cfverify/control/test_util.h"
 #include "cfverify/robot/kinematics.h"
+#include "cfverify/verify/replay_testing.h"
 #include "cfverify/verify/test_graphs.h"
 
 namespace cfverify::verify {
@@ -37,9 +38,10 @@ using namespace control::testing;  // scenes, parts and poses of the control lay
 using namespace verify::testing;   // the hand-made table graph
 
 VerifyResult RunVerify(const ControllerModel& held, const ControllerModel* free, Mode mode,
-                       int threads, int samples = 0) {
+                       int threads, int samples = 0, ArcCheck arc_check = ArcCheck::kRelaxation) {
   VerifyOptions o;
   o.mode = mode;
+  o.arc_check = arc_check;
   o.threads = threads;
   o.samples = samples;
   o.seed = 7;
@@ -58,10 +60,13 @@ VerifyResult RunVerify(const ControllerModel& held, const ControllerModel* free,
 }
 
 // The runs several tests look at, computed once.
-const VerifyResult& OpenRun() {
+const VerifyResult& OpenRun(ArcCheck arc_check = ArcCheck::kRelaxation) {
   static const ControllerModel m = Held(Table().scene);
-  static const VerifyResult r = RunVerify(m, nullptr, Mode::kTraversal, 2);
-  return r;
+  static const VerifyResult relaxation =
+      RunVerify(m, nullptr, Mode::kTraversal, 2, 0, ArcCheck::kRelaxation);
+  static const VerifyResult strict =
+      RunVerify(m, nullptr, Mode::kTraversal, 2, 0, ArcCheck::kStrict);
+  return arc_check == ArcCheck::kStrict ? strict : relaxation;
 }
 const ControllerModel& FencedModel() {
   static const ControllerModel m = HeldWith(Table().scene, {Fence()});
@@ -224,33 +229,20 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
   }
 }
 
-// Every witness trajectory replays: the forward kinematics of each row puts A in the row's CF,
-// consecutive rows are close in joint space, and it runs from the from-node's joint vector to
-// the to-node's.
-TEST(Verify, EveryWitnessTrajectoryReplays) {
-  const VerifyResult& r = OpenRun();
+// Strict (the paper's arc check): every witness replays and runs from the from-node's joint
+// vector to within the goal tolerance of the to-node's, through CF_i and CF_j only.
+TEST(Verify, EveryStrictWitnessRunsBetweenTheChosenConfigurations) {
+  const VerifyResult& r = OpenRun(ArcCheck::kStrict);
   const ControllerModel m = Held(Table().scene);
   robot::RobotWorkspace rws(m.robot());
-  const double tol = m.params().contact_tolerance;
   for (const ArcResult& a : r.arcs) {
     ASSERT_EQ(a.status, ArcStatus::kFeasible);
     SCOPED_TRACE(::testing::Message() << "arc " << a.from << "->" << a.to);
     const NodeResult &from = NodeOf(r, a.from), &to = NodeOf(r, a.to);
     ASSERT_EQ(a.trajectory.front().q, from.q);
-    double largest_step = 0.0;
-    for (size_t i = 0; i < a.trajectory.size(); ++i) {
-      const control::TrajectoryPoint& p = a.trajectory[i];
-      ASSERT_TRUE(m.robot().IsWithinLimits(p.q)) << i;
-      const contact::ContactResult c =
-          contact::DetectContacts(m.a(), m.b(), m.PoseOfA(rws, p.q), m.X_WB(), {tol, false});
-      ASSERT_FALSE(c.penetrating) << i;
-      ASSERT_EQ(c.cf, p.cf) << "row " << i << ": " << c.cf.ToString();
-      ASSERT_TRUE(p.cf == from.cf || p.cf == to.cf) << "row " << i << ": " << p.cf.ToString();
-      if (i > 0) {
-        largest_step = std::max(largest_step, (p.q - a.trajectory[i - 1].q).cwiseAbs().maxCoeff());
-      }
-    }
-    EXPECT_LT(largest_step, 1e-4);  // rad; A's points move at most max_step (a few um) a step
+    EXPECT_TRUE(testing::Replays(
+        m, testing::RowsOf(a.trajectory),
+        [&](const ContactFormation& cf) { return cf == from.cf || cf == to.cf; }, 1e-4));
     EXPECT_EQ(a.trajectory.back().cf, to.cf);
     const Pose X_end = m.PoseOfA(rws, a.trajectory.back().q), X_to = m.PoseOfA(rws, to.q);
     double d = 0.0;
@@ -258,6 +250,64 @@ TEST(Verify, EveryWitnessTrajectoryReplays) {
     EXPECT_LE(d, m.params().goal_tolerance * (1 + 1e-9));
     EXPECT_EQ(static_cast<int>(a.trajectory.size()), a.steps + 1 + 2)
         << "one state per step, plus each phase's last state, which starts the next phase";
+    EXPECT_EQ(a.end_configuration, 0);
+  }
+  EXPECT_TRUE(r.joins.empty()) << "strict witnesses start and end at the chosen configurations";
+}
+
+// Relaxation (the default): every witness replays from one of the from-node's configurations
+// (the one it names) to a CF_j-compliant configuration, through CF_i's closure and CF_j; the
+// relaxation ends as soon as CF_j holds (phases 1 and 2).
+TEST(Verify, EveryWitnessTrajectoryReplays) {
+  const VerifyResult& r = OpenRun();
+  const ControllerModel m = Held(Table().scene);
+  for (const ArcResult& a : r.arcs) {
+    ASSERT_EQ(a.status, ArcStatus::kFeasible);
+    SCOPED_TRACE(::testing::Message() << "arc " << a.from << "->" << a.to);
+    const NodeResult &from = NodeOf(r, a.from), &to = NodeOf(r, a.to);
+    ASSERT_LT(a.start_configuration, NumConfigurations(from));
+    ASSERT_EQ(a.trajectory.front().q, ConfigurationQ(from, a.start_configuration));
+    EXPECT_TRUE(testing::Replays(m, testing::RowsOf(a.trajectory),
+                                 testing::RelaxationCfs(m, from.cf, to.cf), 1e-4));
+    EXPECT_EQ(a.trajectory.back().cf, to.cf);
+    EXPECT_EQ(a.phase_steps[2], 0);
+    EXPECT_EQ(static_cast<int>(a.trajectory.size()), a.steps + 1 + 1)
+        << "one state per step, plus phase 1's last state, which starts phase 2";
+    EXPECT_GE(a.end_configuration, NumConfigurations(to));
+  }
+}
+
+// Every reachable state's chain concatenates into one continuous motion from the start
+// configuration; the strict check needs no joins.
+TEST(Verify, EveryChainIsOneContinuousMotion) {
+  for (const ArcCheck check : {ArcCheck::kRelaxation, ArcCheck::kStrict}) {
+    const VerifyResult& r = OpenRun(check);
+    const ControllerModel m = Held(Table().scene);
+    ASSERT_FALSE(r.reached.empty());
+    const ReachedConfig& start = r.reached.front();
+    EXPECT_EQ(start.via, ReachedConfig::Via::kStart);
+    for (const int id : r.reachable_nodes) {
+      const int i = Table().graph.IndexOfId(id);
+      SCOPED_TRACE(::testing::Message() << ArcCheckName(check) << " node " << id);
+      const std::vector<ChainSegment> chain = ChainTo(r, i);
+      if (id == *r.start) {
+        EXPECT_TRUE(chain.empty());
+        continue;
+      }
+      ASSERT_FALSE(chain.empty());
+      const std::vector<control::TrajectoryPoint> motion = ChainTrajectory(r, chain);
+      const VectorXd& q_start = ConfigurationQ(NodeOf(r, *r.start), start.config.config);
+      if (check == ArcCheck::kRelaxation) {
+        EXPECT_EQ(motion.front().q, q_start);
+      } else {
+        // A strict witness ends within the goal tolerance of its to-node's configuration: run
+        // backwards, it starts there.
+        EXPECT_LT((motion.front().q - q_start).cwiseAbs().maxCoeff(), 1e-4);
+      }
+      EXPECT_EQ(motion.back().cf, r.nodes[i].cf);
+      EXPECT_TRUE(testing::Replays(m, testing::RowsOf(motion),
+                                   [](const ContactFormation&) { return true; }));
+    }
   }
 }
 

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
-"""Writes the hand-made graphs of the bundled scenarios (docs/verification.md, "The bundled
+"""Writes the hand-made graphs of the test scenarios (docs/verification.md, "The bundled
 scenarios"): each node's configuration computed from the parts' dimensions, its CF taken from
 `cfverify contacts` at that configuration and checked against the CF types intended.
 
-    data/scenarios/make_handmade_graphs.py path/to/cfverify
+    data/scenarios/test/make_handmade_graphs.py path/to/cfverify
 """
 import json, math, os, subprocess, sys
 B = sys.argv[1]
-D = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the data folder
+D = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the data folder
 
 def quat_mul(a, b):
     w1,x1,y1,z1 = a; w2,x2,y2,z2 = b
@@ -49,7 +49,7 @@ nodes = [([clearance, 0.0, 0.03], I), ([0.0, 0.0, 0.1], I), n2,
          rotated_about(n2, [0.03, 0.0, 0.025], [0, 1, 0], 5 * math.pi / 180)]
 g = graph(peg, 0.001, block, 0.001, nodes, [(0, 1), (2, 3), (3, 1)],
           [["face-face"], [], ["face-face"], ["face-edge"]])
-json.dump(g, open(D + "/scenarios/peg_in_hole.handmade-graph.json", "w"), indent=2)
+json.dump(g, open(D + "/scenarios/test/peg_in_hole.handmade-graph.json", "w"), indent=2)
 
 # (2) The 10 cm cube in the corner, tool pointing down (A turned by pi about x).
 R = [0.0, 1.0, 0.0, 0.0]
@@ -60,4 +60,4 @@ nodes = [(c, R) for c in centres]
 arcs = [(0, 1), (0, 2), (1, 3), (2, 3), (1, 5), (2, 6), (3, 4), (5, 4), (6, 4)]
 g = graph(cube, 1, corner, 1, nodes, arcs,
           [["face-face"] * 3, ["face-face"] * 2, ["face-face"] * 2, ["face-face"], [], ["face-face"], ["face-face"]])
-json.dump(g, open(D + "/scenarios/cube_in_corner.handmade-graph.json", "w"), indent=2)
+json.dump(g, open(D + "/scenarios/test/cube_in_corner.handmade-graph.json", "w"), indent=2)

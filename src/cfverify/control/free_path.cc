@@ -1,0 +1,159 @@
+#include "cfverify/control/free_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
+
+namespace cfverify::control {
+
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+namespace {
+
+// A bound of the largest displacement of a point of A between two poses of its reference
+// frame C: the displacement of C plus the rotation angle times A's radius.
+double Displacement(const ControllerModel& m, const Pose& X_WC_1, const Pose& X_WC_2) {
+  const double angle = Eigen::AngleAxisd(X_WC_1.linear().transpose() * X_WC_2.linear()).angle();
+  return (X_WC_1.translation() - X_WC_2.translation()).norm() + angle * m.max_radius();
+}
+
+// The pose a fraction f of the way from X_1 to X_2 (C on the segment, the rotation by slerp).
+Pose Interpolate(const Pose& X_1, const Pose& X_2, double f) {
+  const Eigen::Quaterniond q1(X_1.linear()), q2(X_2.linear());
+  Pose X = Pose::Identity();
+  X.linear() = q1.slerp(f, q2).normalized().toRotationMatrix();
+  X.translation() = X_1.translation() + f * (X_2.translation() - X_1.translation());
+  return X;
+}
+
+// Newton steps from q toward the pose X_WC_target of A's reference frame. Returns the joint
+// vector reached within 1e-3 of the contact tolerance (and the matching rotation), or nothing.
+std::optional<VectorXd> SolveNear(const ControllerModel& m, ControllerWorkspace& ws,
+                                  const VectorXd& q, const Pose& X_WC_target) {
+  const double arm = m.params().arm_length;
+  const double precision = 1e-3 * m.params().contact_tolerance;
+  VectorXd q_new = q;
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    const Pose X_WC =
+        robot::ForwardKinematicsAndJacobian(m.robot(), *ws.robot_ws, q_new, m.X_tip_C(), &ws.J);
+    Vector6d err;
+    err.head<3>() = X_WC_target.translation() - X_WC.translation();
+    const Eigen::AngleAxisd dR(X_WC_target.linear() * X_WC.linear().transpose());
+    err.tail<3>() = dR.angle() * dR.axis();
+    if (err.head<3>().norm() + err.tail<3>().norm() * m.max_radius() < precision) return q_new;
+    // Damped least squares on the scaled Jacobian (unitless rows), as the controller's step.
+    ws.Js = ws.J;
+    ws.Js.topRows<3>() /= arm;
+    Vector6d err_s = err;
+    err_s.head<3>() /= arm;
+    Matrix6d A = ws.Js * ws.Js.transpose();
+    A.diagonal().array() += 1e-12;
+    ws.dls.compute(A);
+    q_new += ws.Js.transpose() * ws.dls.solve(err_s);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
+                           const VectorXd& q_start, const std::vector<Pose>& X_WA_waypoints,
+                           int phase, int max_steps) {
+  if (!m.held()) {
+    throw Error(ErrorCode::kInvalidArgument, "free path: expected a held-A controller model");
+  }
+  m.robot().CheckJointVector(q_start, "free path: q_start");
+  const ControllerParams& P = m.params();
+  const Pose X_AC = Pose(Eigen::Translation3d(m.p_AC()));
+  FreePathResult res;
+  VectorXd q = q_start;
+  control::Matrix6d JsJst;
+
+  // The checks of a controller step, with "no contact" as the CF; the distance to B, or false.
+  auto check = [&](double* distance) -> bool {
+    auto fail = [&](MotionStatus s, std::string message) {
+      res.status = s;
+      res.message = std::move(message);
+      return false;
+    };
+    if (!m.robot().IsWithinLimits(q)) {
+      return fail(MotionStatus::kJointLimit, "free path: a joint is beyond its limits");
+    }
+    robot::ComputeJacobian(m.robot(), *ws.robot_ws, q, m.X_tip_C(), &ws.J);
+    const double sigma = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, &JsJst);
+    if (sigma < P.singular_value_min) {
+      return fail(MotionStatus::kSingularity,
+                  StrCat("free path: the scaled Jacobian's smallest singular value ", sigma,
+                         " is below ", P.singular_value_min));
+    }
+    if (P.check_link_collisions) {
+      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, q)) {
+        return fail(MotionStatus::kLinkCollision,
+                    StrCat("free path: link collision: '", hit->first_name, "' with '",
+                           hit->second_name, "'"));
+      }
+    }
+    const Pose X_WA = m.PoseOfA(*ws.robot_ws, q);
+    contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),
+                            contact::ContactOptions{P.contact_tolerance, true}, ws.contact_ws,
+                            ws.contacts);
+    if (ws.contacts.penetrating) {
+      return fail(MotionStatus::kPenetration,
+                  StrCat("free path: A penetrates B by ", ws.contacts.depth, " m"));
+    }
+    if (ws.contacts.in_contact()) {
+      return fail(MotionStatus::kUnwantedContact,
+                  StrCat("free path: unwanted contact ", ws.contacts.cf.ToString()));
+    }
+    *distance = ws.contacts.distance;
+    res.trajectory.push_back({phase, X_WA, q, contact::ContactFormation()});
+    return true;
+  };
+
+  double distance = 0.0;
+  if (!check(&distance)) return res;
+  for (const Pose& X_WA_goal : X_WA_waypoints) {
+    const Pose X_WC_goal = X_WA_goal * X_AC;
+    while (true) {
+      const Pose X_WC = m.PoseOfA(*ws.robot_ws, q) * X_AC;
+      const double remaining = Displacement(m, X_WC, X_WC_goal);
+      if (remaining <= 1e-3 * P.contact_tolerance) break;
+      if (res.steps >= max_steps) {
+        res.status = MotionStatus::kStepBudget;
+        res.message = StrCat("free path: step budget of ", max_steps, " steps used; the goal is ",
+                             remaining, " m away");
+        return res;
+      }
+      // No point of A moves farther than B is beyond the contact tolerance (at least
+      // max_step), and no joint farther than kMaxJointStep: halve until both hold.
+      double bound = std::max(m.max_step(), 0.9 * (distance - P.contact_tolerance));
+      std::optional<VectorXd> next;
+      while (true) {
+        const double f = std::min(1.0, bound / remaining);
+        next = SolveNear(m, ws, q, Interpolate(X_WC, X_WC_goal, f));
+        if (next && (*next - q).lpNorm<Eigen::Infinity>() <= kMaxJointStep) {
+          const Pose X_WC_next = m.PoseOfA(*ws.robot_ws, *next) * X_AC;
+          if (Displacement(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;
+        }
+        bound *= 0.5;
+        if (bound < 1e-6 * m.max_step()) {
+          res.status = MotionStatus::kSingularity;
+          res.message = "free path: the joints cannot follow the straight path (a branch change)";
+          return res;
+        }
+      }
+      q = *next;
+      ++res.steps;
+      if (!check(&distance)) return res;
+    }
+  }
+  return res;
+}
+
+}  // namespace cfverify::control

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -82,7 +83,7 @@ void AddCommonOptions(CLI::App& cmd, VerifyArgs& args) {
       ->check(CLI::IsMember({"relaxation", "strict"}));
   cmd.add_option("--configurations", args.configurations,
                  "Configurations a state keeps from its node check (default: the scenario's)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
 }
 
 // The bytes of the files the scenario reads (itself, the URDF, the meshes), each with its

@@ -114,6 +114,8 @@ TEST(Scenario, DefaultsOfAMinimalScenario) {
   EXPECT_EQ(s.verify.seed, 1u);
   EXPECT_EQ(s.verify.threads, 0);
   EXPECT_EQ(s.verify.mode, "traversal");
+  EXPECT_EQ(s.verify.arc_check, "relaxation");
+  EXPECT_EQ(s.verify.configurations, 4);
   EXPECT_EQ(control::ParamsToJson(s.controller), control::ParamsToJson({}));
   EXPECT_TRUE(s.controller_keys.empty());
   EXPECT_EQ(s.controller_where, Inline().string());  // no controller key: the file alone
@@ -241,6 +243,16 @@ TEST(ScenarioErrors, WrongTypes) {
   EXPECT_CFV_ERROR(Parse(kMinimal + "verify: {mode: depth_first}\n"), ErrorCode::kInvalidScenario,
                    HasSubstr("inline.yaml:7: verify.mode: expected traversal or parallel, got "
                              "depth_first"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "verify: {arc_check: loose}\n"), ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:7: verify.arc_check: expected relaxation or strict, got "
+                             "loose"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "verify: {configurations: 0}\n"), ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:7: verify.configurations: expected an integer >= 1, "
+                             "got 0"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "verify: {free_clearance: -0.1}\n"),
+                   ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:7: verify.free_clearance: expected a number >= 0, got "
+                             "-0.1"));
   EXPECT_CFV_ERROR(Parse(kMinimal + "obstacles: {name: table}\n"), ErrorCode::kInvalidScenario,
                    HasSubstr("inline.yaml:7: obstacles: expected a list of obstacles, got a map"));
   EXPECT_CFV_ERROR(Parse(kBeforePoseB + "  pose:\n    position: [0, x, 0]\n"

@@ -288,7 +288,7 @@ TEST(Checkpoint, AFingerprintMismatchIsDetected) {
   same.progress = [](int, int, int, int) {};
   EXPECT_EQ(fp, InputFingerprint("scenario bytes", g, same));
   // Everything else that changes results does.
-  std::vector<VerifyOptions> other(7, o);
+  std::vector<VerifyOptions> other(14, o);
   other[0].mode = Mode::kParallel;
   other[1].seed = 4;
   other[2].samples = 3;
@@ -296,6 +296,13 @@ TEST(Checkpoint, AFingerprintMismatchIsDetected) {
   other[4].q_reference = VectorXd::Zero(6);
   other[5].sample_rotation = 0.3;
   other[6].sample_max_steps = 100;
+  other[7].arc_check = ArcCheck::kStrict;
+  other[8].configurations = 2;
+  other[9].arc_attempts = 2;
+  other[10].arc_max_steps = 100;
+  other[11].free_clearance = 0.01;
+  other[12].spread_max_steps = 100;
+  other[13].sample_translation = 0.02;
   for (size_t i = 0; i < other.size(); ++i) {
     EXPECT_NE(fp, InputFingerprint("scenario bytes", g, other[i])) << i;
   }

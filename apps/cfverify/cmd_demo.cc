@@ -92,16 +92,31 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
           << (result.start ? std::to_string(*result.start) : std::string("(none)")) << ": "
           << result.reachable_nodes.size() << " states, " << result.reachable_arcs.size()
           << " transitions\n";
+      // The first few infeasible states and transitions (the rest are in result.json).
+      constexpr int kShown = 5;
+      int shown = 0, hidden = 0;
       for (const auto& n : result.nodes) {
-        if (!n.feasible) log << "  state " << n.id << " infeasible: " << n.message << "\n";
-      }
-      for (const auto& a : result.arcs) {
-        if (a.status == verify::ArcStatus::kInfeasible &&
-            a.reason != verify::ArcReason::kInfeasibleNode) {
-          log << "  transition " << a.from << " -> " << a.to << " infeasible: " << a.message
-              << "\n";
+        if (n.feasible) continue;
+        if (shown++ < kShown) {
+          log << "  state " << n.id << " infeasible: " << n.message << "\n";
+        } else {
+          ++hidden;
         }
       }
+      shown = 0;
+      for (const auto& a : result.arcs) {
+        if (a.status != verify::ArcStatus::kInfeasible ||
+            a.reason == verify::ArcReason::kInfeasibleNode) {
+          continue;
+        }
+        if (shown++ < kShown) {
+          log << "  transition " << a.from << " -> " << a.to << " infeasible: " << a.message
+              << "\n";
+        } else {
+          ++hidden;
+        }
+      }
+      if (hidden > 0) log << "  ... and " << hidden << " more (result.json)\n";
       log << "  wrote " << (out / "result.json").string() << ", " << (out / "graph.svg").string()
           << ", " << c.feasible_arcs << " witness motions in " << (out / "arcs").string()
           << "\n  open " << (out / "viewer.html").string() << " in a browser to see them\n";

@@ -14,7 +14,8 @@ cfverify_add_test(cfverify_checkpoint_test
   SOURCES checkpoint_test.cc
   DEPS cfverify::verify)
 
-# The bundled scenarios of the demo: their witness CSVs, read back, replay.
-cfverify_add_test(cfverify_bundled_scenarios_test
+# The bundled scenarios of the demo: their witness CSVs and chains, read back, replay. One
+# process, so that each scenario is verified once for all its cases.
+cfverify_add_test(cfverify_bundled_scenarios_test ONE_PROCESS
   SOURCES bundled_scenarios_test.cc
   DEPS cfverify::verify fcl)

@@ -3,6 +3,7 @@
 // replays independently (replay_testing.h), the generated peg keeps nearly every arc and
 // reaches every state in both modes, and the corner's plate blocks exactly the states where A
 // overlaps it.
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <fcl/geometry/shape/box.h>
@@ -76,6 +78,10 @@ struct BundledRun {
   VerifyResult r;
   fs::path out;
   nlohmann::json doc;
+  ~BundledRun() {
+    std::error_code ec;
+    if (!out.empty()) fs::remove_all(out, ec);
+  }
 };
 
 const BundledRun& RunBundled(const std::string& name, std::optional<Mode> mode = std::nullopt) {
@@ -90,8 +96,10 @@ const BundledRun& RunBundled(const std::string& name, std::optional<Mode> mode =
     options.threads = 2;
     run->r = Verify(run->l.problem(), options);
     std::printf("[ %s ] %s", name.c_str(), Summary(run->r).c_str());
+    // One folder per process: ctest runs the cases of this file in parallel processes.
     run->out = fs::temp_directory_path() /
-               ("cfverify_bundled_" + name + (mode ? std::string(ModeName(*mode)) : ""));
+               ("cfverify_bundled_" + name + (mode ? std::string(ModeName(*mode)) : "") + "_" +
+                std::to_string(::getpid()));
     fs::remove_all(run->out);
     WriteResultDirectory(run->out, run->l.graph, run->r);
     run->doc = nlohmann::json::parse(std::ifstream(run->out / "result.json"));
@@ -127,7 +135,8 @@ std::vector<testing::ReplayRow> Rows(const std::vector<CsvRow>& csv) {
 class BundledScenario : public ::testing::TestWithParam<std::string> {};
 
 // Every witness CSV, read back, replays from the from-state's configuration it names (in
-// result.json) to the to-state's configuration it joins, through CF_i's closure and CF_j.
+// result.json; a reached one) to the to-state's configuration it joins, through CF_i's closure
+// and CF_j.
 TEST_P(BundledScenario, EveryWitnessCsvReplays) {
   const BundledRun& run = RunBundled(GetParam());
   const control::ControllerModel& m = *run.l.models.held;
@@ -144,6 +153,10 @@ TEST_P(BundledScenario, EveryWitnessCsvReplays) {
                             .at("configurations")
                             .at(arc.at("start_configuration").get<size_t>());
     EXPECT_EQ(rows.front().q, JsonVector(start.at("q")));
+    // Its start is a reached configuration (a chain leads there) when its from-state is reached.
+    if (std::binary_search(run.r.reachable_nodes.begin(), run.r.reachable_nodes.end(), from)) {
+      EXPECT_TRUE(start.at("reached").get<bool>());
+    }
     const auto& end =
         NodeJson(run.doc, to).at("configurations").at(arc.at("end_configuration").get<size_t>());
     EXPECT_EQ(rows.back().q, JsonVector(end.at("q")));

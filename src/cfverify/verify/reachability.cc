@@ -77,6 +77,14 @@ class Search {
         queue.push_back(t);
       }
     }
+    // Every feasible arc of a reached state starts at a reached configuration: join the start
+    // configurations the search did not pass through (graph order).
+    for (size_t k = 0; k < result_.arcs.size(); ++k) {
+      const ArcResult& arc = result_.arcs[k];
+      if (arc.status == ArcStatus::kFeasible && node_reached[x_.from[k]]) {
+        EnsureReached({x_.from[k], arc.start_configuration});
+      }
+    }
     for (size_t i = 0; i < node_reached.size(); ++i) {
       if (node_reached[i]) result_.reachable_nodes.push_back(result_.nodes[i].id);
     }

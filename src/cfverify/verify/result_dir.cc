@@ -192,45 +192,24 @@ std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajector
 
 namespace {
 
-// Every configuration of each node as the reachability search numbers them (ConfigRef): the
-// node check's, then the witness ends of the feasible arcs into it; whether each was reached.
+// Every configuration of each node (ListConfigurations) as result.json lists them.
 std::vector<nlohmann::json> ConfigurationsJson(const VerifyResult& r) {
-  std::map<int, size_t> index_of_id;
-  for (size_t i = 0; i < r.nodes.size(); ++i) index_of_id[r.nodes[i].id] = i;
-  std::set<ConfigRef> reached;
-  for (const ReachedConfig& c : r.reached) reached.insert(c.config);
-  std::vector<nlohmann::json> out(r.nodes.size(), nlohmann::json::array());
-  for (size_t i = 0; i < r.nodes.size(); ++i) {
-    const NodeResult& n = r.nodes[i];
-    for (int k = 0; k < NumConfigurations(n); ++k) {
-      nlohmann::json c = {{"config", PoseToJson(ConfigurationPose(n, k))},
-                          {"q", VectorJson(ConfigurationQ(n, k))},
-                          {"reached", reached.count({static_cast<int>(i), k}) > 0}};
-      if (k == 0) {
-        c["origin"] = n.sample > 0 ? "sample" : "own";
-        if (n.sample > 0) c["sample"] = n.sample;
-      } else {
-        const StateConfiguration& f = n.further[k - 1];
-        c["origin"] = ConfigOriginName(f.origin);
-        if (f.origin == ConfigOrigin::kSample) c["sample"] = f.sample;
-        if (f.origin == ConfigOrigin::kLifted) c["source"] = f.source;
+  std::vector<nlohmann::json> out;
+  for (const std::vector<ListedConfiguration>& list : ListConfigurations(r)) {
+    nlohmann::json node = nlohmann::json::array();
+    for (const ListedConfiguration& c : list) {
+      nlohmann::json j = {{"origin", ConfigOriginName(c.origin)},
+                          {"config", PoseToJson(c.X_BA)},
+                          {"q", VectorJson(c.q)},
+                          {"reached", c.reached}};
+      if (c.origin == ConfigOrigin::kSample) j["sample"] = c.sample;
+      if (c.origin == ConfigOrigin::kLifted) j["source"] = c.source;
+      if (c.origin == ConfigOrigin::kArc) {
+        j["arc"] = {{"from", r.arcs[c.arc].from}, {"to", r.arcs[c.arc].to}};
       }
-      out[i].push_back(std::move(c));
+      node.push_back(std::move(j));
     }
-  }
-  // Arc ends, in graph order (their indices follow the node check's configurations).
-  for (const ArcResult& a : r.arcs) {
-    if (a.status != ArcStatus::kFeasible || a.trajectory.empty() ||
-        r.arc_check == ArcCheck::kStrict) {
-      continue;
-    }
-    const size_t i = index_of_id.at(a.to);
-    const control::TrajectoryPoint& end = a.trajectory.back();
-    out[i].push_back({{"origin", ConfigOriginName(ConfigOrigin::kArc)},
-                      {"arc", {{"from", a.from}, {"to", a.to}}},
-                      {"config", PoseToJson(r.X_WB.inverse() * end.X_WA)},
-                      {"q", VectorJson(end.q)},
-                      {"reached", reached.count({static_cast<int>(i), a.end_configuration}) > 0}});
+    out.push_back(std::move(node));
   }
   return out;
 }

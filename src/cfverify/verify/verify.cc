@@ -955,6 +955,57 @@ std::string_view ViaName(ReachedConfig::Via via) {
   return "?";
 }
 
+std::vector<std::vector<ListedConfiguration>> ListConfigurations(const VerifyResult& result) {
+  std::set<ConfigRef> reached;
+  for (const ReachedConfig& c : result.reached) reached.insert(c.config);
+  std::map<int, int> index_of_id;
+  for (size_t i = 0; i < result.nodes.size(); ++i) {
+    index_of_id[result.nodes[i].id] = static_cast<int>(i);
+  }
+  std::vector<std::vector<ListedConfiguration>> out(result.nodes.size());
+  for (size_t i = 0; i < result.nodes.size(); ++i) {
+    const NodeResult& n = result.nodes[i];
+    for (int k = 0; k < NumConfigurations(n); ++k) {
+      ListedConfiguration c;
+      if (k == 0) {
+        c.origin = n.sample > 0 ? ConfigOrigin::kSample : ConfigOrigin::kOwn;
+        c.sample = n.sample;
+      } else {
+        const StateConfiguration& f = n.further[k - 1];
+        c.origin = f.origin;
+        c.sample = f.sample;
+        c.source = f.source;
+      }
+      c.X_BA = ConfigurationPose(n, k);
+      c.q = ConfigurationQ(n, k);
+      c.reached = reached.count({static_cast<int>(i), k}) > 0;
+      out[i].push_back(std::move(c));
+    }
+  }
+  // Witness ends: Verify numbers them in graph order, after the node check's configurations.
+  for (size_t k = 0; k < result.arcs.size(); ++k) {
+    const ArcResult& a = result.arcs[k];
+    const int i = index_of_id.at(a.to);
+    if (a.status != ArcStatus::kFeasible || a.trajectory.empty() ||
+        a.end_configuration < NumConfigurations(result.nodes[i])) {
+      continue;
+    }
+    ListedConfiguration c;
+    c.origin = ConfigOrigin::kArc;
+    c.arc = static_cast<int>(k);
+    c.X_BA = result.X_WB.inverse() * a.trajectory.back().X_WA;
+    c.q = a.trajectory.back().q;
+    c.reached = reached.count({i, a.end_configuration}) > 0;
+    if (static_cast<int>(out[i].size()) != a.end_configuration) {
+      throw Error(ErrorCode::kInternal,
+                  StrCat("verify: arc ", a.from, " -> ", a.to, " ends at configuration ",
+                         a.end_configuration, " of node ", a.to, ", which lists ", out[i].size()));
+    }
+    out[i].push_back(std::move(c));
+  }
+  return out;
+}
+
 std::vector<ChainSegment> ChainTo(const VerifyResult& result, int node_index) {
   int at = -1;
   for (size_t i = 0; i < result.reached.size(); ++i) {

@@ -324,6 +324,21 @@ std::vector<control::TrajectoryPoint> ChainTrajectory(const VerifyResult& result
 // "start", "join", "arc", "arc_reversed".
 std::string_view ViaName(ReachedConfig::Via via);
 
+// A configuration of a state as the reachability search numbers them (ConfigRef::config): the
+// node check's (0 .. NumConfigurations - 1), then the witness end of each feasible arc into the
+// state, in graph order (relaxation arc check).
+struct ListedConfiguration {
+  ConfigOrigin origin = ConfigOrigin::kOwn;
+  int sample = 0;   // kSample: the sample's number
+  int source = -1;  // kLifted: the node whose orientation A keeps
+  int arc = -1;     // kArc: the arc index
+  Pose X_BA = Pose::Identity();
+  Eigen::VectorXd q;
+  bool reached = false;
+};
+// Every node's configurations (by node index), what result.json and the viewer list.
+std::vector<std::vector<ListedConfiguration>> ListConfigurations(const VerifyResult& result);
+
 // ---- Output (docs/verification.md) ----
 
 // result.json: {"format": "cfverify.result/1", "mode", "seed", "samples", "joints", "start",

@@ -1,6 +1,8 @@
 #include "viewer_output.h"
 
 #include <algorithm>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,6 +10,24 @@
 #include "cfverify/viewer/viewer_data.h"
 
 namespace cfverify::cli {
+
+namespace {
+
+viewer::ViewerConfigOrigin ViewerOrigin(verify::ConfigOrigin origin) {
+  switch (origin) {
+    case verify::ConfigOrigin::kOwn:
+      return viewer::ViewerConfigOrigin::kOwn;
+    case verify::ConfigOrigin::kSample:
+      return viewer::ViewerConfigOrigin::kSample;
+    case verify::ConfigOrigin::kLifted:
+      return viewer::ViewerConfigOrigin::kLifted;
+    case verify::ConfigOrigin::kArc:
+      return viewer::ViewerConfigOrigin::kArc;
+  }
+  return viewer::ViewerConfigOrigin::kOwn;
+}
+
+}  // namespace
 
 void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& result,
                  const std::filesystem::path& out_dir) {
@@ -28,10 +48,18 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
   auto reachable_node = [&](int id) {
     return std::binary_search(result.reachable_nodes.begin(), result.reachable_nodes.end(), id);
   };
+  const std::vector<std::vector<verify::ListedConfiguration>> configurations =
+      verify::ListConfigurations(result);
+  std::map<int, int> index_of_id;
+  for (size_t i = 0; i < result.nodes.size(); ++i) {
+    index_of_id[result.nodes[i].id] = static_cast<int>(i);
+  }
+
   viewer::ViewerGraph graph;
   graph.start = result.start;
   std::vector<viewer::ViewerState> states;
-  for (const verify::NodeResult& n : result.nodes) {
+  for (size_t i = 0; i < result.nodes.size(); ++i) {
+    const verify::NodeResult& n = result.nodes[i];
     graph.nodes.push_back({n.id, n.cf.empty() ? "" : n.cf.ToString(),
                            graph::NominalDegreesOfFreedom(n.cf), n.feasible, reachable_node(n.id),
                            std::string(verify::NodeReasonName(n.reason)), n.message});
@@ -39,11 +67,31 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
     s.node = n.id;
     if (n.feasible) {
       s.q = n.q;
+      // Every configuration, numbered as result.json numbers them.
+      for (const verify::ListedConfiguration& lc : configurations[i]) {
+        viewer::ViewerConfiguration c;
+        c.q = lc.q;
+        c.reached = lc.reached;
+        c.origin = ViewerOrigin(lc.origin);
+        c.sample = lc.sample;
+        c.source = lc.source;
+        if (lc.arc >= 0) {
+          c.arc_from = result.arcs[lc.arc].from;
+          c.arc_to = result.arcs[lc.arc].to;
+        }
+        s.configurations.push_back(std::move(c));
+      }
     } else {
       s.X_base_A = l.scenario.X_base_B * n.X_BA;  // no joint vector: A alone, where it would be
     }
     states.push_back(std::move(s));
   }
+  // The place of configuration k of node index i in its state's list (nullopt: not listed).
+  auto listed = [&](int i, int k) -> std::optional<int> {
+    if (k < 0 || k >= static_cast<int>(configurations[i].size())) return std::nullopt;
+    return k;
+  };
+
   std::vector<viewer::ViewerMotion> motions;
   for (const verify::ArcResult& a : result.arcs) {
     const bool reachable =
@@ -53,8 +101,18 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
         a.status == verify::ArcStatus::kFeasible     ? viewer::ViewerArcStatus::kFeasible
         : a.status == verify::ArcStatus::kInfeasible ? viewer::ViewerArcStatus::kInfeasible
                                                      : viewer::ViewerArcStatus::kUnchecked;
-    graph.arcs.push_back(
-        {a.from, a.to, status, reachable, std::string(verify::ArcReasonName(a)), a.message});
+    viewer::ViewerArc arc;
+    arc.from = a.from;
+    arc.to = a.to;
+    arc.status = status;
+    arc.reachable = reachable;
+    arc.reason = verify::ArcReasonName(a);
+    arc.message = a.message;
+    if (a.status == verify::ArcStatus::kFeasible) {
+      arc.start_configuration = listed(index_of_id.at(a.from), a.start_configuration);
+      arc.end_configuration = listed(index_of_id.at(a.to), a.end_configuration);
+    }
+    graph.arcs.push_back(std::move(arc));
     if (a.status != verify::ArcStatus::kFeasible) continue;
     viewer::ViewerMotion motion{a.from, a.to, {}};
     for (const control::TrajectoryPoint& p : a.trajectory) {

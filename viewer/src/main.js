@@ -6,7 +6,7 @@ import { Scene } from './scene.js';
 
 const FORMAT = 'cfverify.viewer/1';
 
-const api = { ready: false, errors: [], selection: null, frame: -1 };
+const api = { ready: false, errors: [], selection: null, frame: -1, configuration: -1 };
 window.cfverifyViewer = api;
 window.addEventListener('error', (ev) => api.errors.push(String(ev.message || ev)));
 window.addEventListener('unhandledrejection', (ev) => api.errors.push(String(ev.reason)));
@@ -24,6 +24,24 @@ function readData() {
 }
 
 function fmtVec(v, digits = 3) { return `(${v.map((x) => x.toFixed(digits)).join(', ')})`; }
+
+// Where a configuration of a state comes from, as a short text.
+function originText(c) {
+  switch (c.origin) {
+    case 'own': return 'own';
+    case 'sample': return c.sample !== undefined ? `sample ${c.sample}` : 'sample';
+    case 'lifted':
+      return c.source !== undefined && c.source >= 0 ? `lifted (orientation of node ${c.source})` : 'lifted';
+    case 'arc': return c.arc ? `end of arc ${c.arc.from} -> ${c.arc.to}` : 'end of an arc';
+    default: return String(c.origin);
+  }
+}
+
+function configText(state, k, id) {
+  const c = state && state.configurations ? state.configurations[k] : undefined;
+  return c ? `configuration ${k} of node ${id} (${originText(c)}, ${c.reached ? 'reached' : 'not reached'})`
+           : `configuration ${k} of node ${id}`;
+}
 
 function main() {
   const data = readData();
@@ -61,6 +79,7 @@ function main() {
   }
 
   const info = $('info');
+  const configs = $('configs');
   const slider = $('slider');
   const play = $('play');
   const bar = $('motion-bar');
@@ -77,26 +96,77 @@ function main() {
     bar.classList.toggle('disabled', !on);
   };
 
-  function showState(id) {
+  // The state's configurations as a list to click (hidden when there are none).
+  function showConfigurations(id, selected) {
+    const state = data.states[String(id)];
+    const list = (state && state.configurations) || [];
+    configs.replaceChildren();
+    configs.style.display = list.length ? 'block' : 'none';
+    if (!list.length) return;
+    const reached = list.filter((c) => c.reached).length;
+    const title = document.createElement('div');
+    title.className = 'configs-title';
+    title.textContent = `configurations of node ${id}: ${list.length} (${reached} reached)`;
+    configs.appendChild(title);
+    list.forEach((c, k) => {
+      const row = document.createElement('button');
+      row.type = 'button';
+      row.className = `config${c.reached ? ' reached' : ''}${k === selected ? ' selected' : ''}`;
+      row.dataset.config = String(k);
+      const mark = document.createElement('span');
+      mark.className = 'mark';
+      row.append(mark, `${k}: ${originText(c)} - ${c.reached ? 'reached' : 'not reached'}`);
+      row.title = c.q ? `q = ${fmtVec(c.q)}` : '';
+      row.addEventListener('click', () => selectConfiguration(k));
+      configs.appendChild(row);
+    });
+  }
+
+  // Shows the state `id` at configuration k (-1: the state's own pose, as for a plain click on
+  // the node, which is configuration 0 when the state lists configurations).
+  function showState(id, k = -1) {
     const n = nodeById.get(id);
     const state = data.states[String(id)];
+    const list = (state && state.configurations) || [];
     const lines = [`node ${id}${graph.start === id ? ' (start)' : ''}: ${n.feasible ? 'feasible' : 'infeasible'}` +
       `${n.reachable ? ', reachable' : ''}`, `CF: ${cfText(n.cf)}`,
       `DOF: ${n.dof === null || n.dof === undefined ? '?' : n.dof}`];
     if (n.reason) lines.push(`reason: ${n.reason}`);
     if (n.message) lines.push(n.message);
-    if (state) {
-      if (state.q) lines.push(`q = ${fmtVec(state.q)}`);
+    const shown = k >= 0 ? list[k] : state;
+    if (k >= 0) {
+      const c = list[k];
+      lines.push(`configuration ${k} of ${list.length}: ${originText(c)}, ${c.reached ? 'reached' : 'not reached'}`);
+    } else if (list.length) {
+      lines.push(`${list.length} configurations (${list.filter((c) => c.reached).length} reached): click one in the list`);
+    }
+    if (shown) {
+      if (shown.q) lines.push(`q = ${fmtVec(shown.q)}`);
       else lines.push('no joint vector: A is shown alone at its configuration');
-      scene.setPoses(state.bodies, !state.q);
-      scene.setContacts(state.contacts);
-      lines.push(`${(state.contacts || []).length} elementary contacts (red: points, arrows: normals B -> A)`);
+      scene.setPoses(shown.bodies, !shown.q);
+      scene.setContacts(shown.contacts);
+      lines.push(`${(shown.contacts || []).length} elementary contacts (red: points, arrows: normals B -> A)`);
     } else {
       lines.push('no configuration to show');
       scene.setContacts([]);
     }
     info.textContent = lines.join('\n');
     scene.render();
+  }
+
+  function selectConfiguration(k) {
+    const sel = api.selection;
+    if (!sel || sel.kind !== 'node') throw new Error('viewer: select a node before a configuration');
+    const state = data.states[String(sel.id)];
+    const list = (state && state.configurations) || [];
+    if (!Number.isInteger(k) || k < 0 || k >= list.length) {
+      throw new Error(`viewer: node ${sel.id} has no configuration ${k}`);
+    }
+    api.configuration = k;
+    for (const row of configs.querySelectorAll('.config')) {
+      row.classList.toggle('selected', Number(row.dataset.config) === k);
+    }
+    showState(sel.id, k);
   }
 
   function setFrame(k) {
@@ -121,8 +191,11 @@ function main() {
     label.textContent = 'click a feasible arc to play its motion';
     api.selection = { kind: 'node', id };
     api.frame = -1;
+    const state = data.states[String(id)];
+    api.configuration = state && state.configurations && state.configurations.length ? 0 : -1;
     graphView.select('node', id);
-    showState(id);
+    showConfigurations(id, api.configuration);
+    showState(id, api.configuration);
   }
 
   function selectArc(index) {
@@ -130,10 +203,20 @@ function main() {
     if (!a) throw new Error(`viewer: no arc ${index}`);
     stopPlaying();
     api.selection = { kind: 'arc', index };
+    api.configuration = -1;
+    configs.replaceChildren();
+    configs.style.display = 'none';
     graphView.select('arc', index);
     const lines = [`arc ${a.from} -> ${a.to}: ${a.status}${a.reachable ? ', reachable' : ''}`];
     if (a.reason) lines.push(`reason: ${a.reason}`);
     if (a.message) lines.push(a.message);
+    const known = (k) => k !== null && k !== undefined;
+    if (known(a.start_configuration)) {
+      lines.push(`starts at ${configText(data.states[String(a.from)], a.start_configuration, a.from)}`);
+    }
+    if (known(a.end_configuration)) {
+      lines.push(`ends at ${configText(data.states[String(a.to)], a.end_configuration, a.to)}`);
+    }
     if (a.motion === null || a.motion === undefined || !data.motions[a.motion]) {
       motion = null;
       setMotionEnabled(false);
@@ -188,7 +271,8 @@ function main() {
   const graphView = drawGraph($('graph'), graph, { onNode: selectNode, onArc: selectArc, onHover });
   drawLegend($('legend'));
 
-  Object.assign(api, { selectNode, selectArc, setFrame, stop: stopPlaying, view: (w) => scene.view(w) });
+  Object.assign(api, { selectNode, selectArc, selectConfiguration, setFrame, stop: stopPlaying,
+    view: (w) => scene.view(w), bodyPose: (name) => scene.bodyPose(name) });
   const first = graph.start ?? graph.nodes.find((n) => data.states[String(n.id)])?.id;
   if (first !== undefined && first !== null) selectNode(first);
   scene.view('all');

@@ -176,6 +176,15 @@ export class Scene {
     }
   }
 
+  // The pose a body is drawn at now, [x, y, z, qw, qx, qy, qz] (null: no such body).
+  bodyPose(name) {
+    const b = this.bodies.get(name);
+    if (!b) return null;
+    const p = b.group.position;
+    const q = b.group.quaternion;
+    return [p.x, p.y, p.z, q.w, q.x, q.y, q.z];
+  }
+
   setContacts(contacts) {
     this.contacts.clear();
     for (const c of contacts || []) {

@@ -249,6 +249,13 @@ async function main() {
     const rects = () => run(`const r = (id) => { const b = document.getElementById(id).getBoundingClientRect();
         const d = window.devicePixelRatio || 1; return {x: b.x * d, y: b.y * d, width: b.width * d, height: b.height * d}; };
       return {graph: r('graph'), scene: r('scene')};`);
+    // What the 3-D view draws, without the boxes over it (the canvas keeps its drawing buffer).
+    const canvasImage = async () => decodePng(Buffer.from((await run(
+      "return document.getElementById('scene').toDataURL('image/png');")).split(',')[1], 'base64'));
+    // The rows name each configuration's origin and whether it was reached (test_scene.h).
+    const rowsAsExpected = (rows) => /^0: own - reached$/.test(rows[0].text) &&
+      /^1: sample 2 - not reached$/.test(rows[1].text) &&
+      /^2: end of arc 0 -> 1 - reached$/.test(rows[2].text);
     const logs = [];
     const readLog = async () => {
       const entries = await request(port, 'POST', s('/se/log'), { type: 'browser' });
@@ -285,20 +292,64 @@ async function main() {
     check(sceneStats.blue > 100, 'the scene shows A (blue)');
     check(sceneStats.red > 20, 'the scene shows contact points and normals (red)');
 
+    // 1b. The node's configurations: a list with origins and reached flags; a click on one
+    // poses the robot and A there (what the canvas shows changes, not only the text).
+    const list = await run(`return [...document.querySelectorAll('#configs .config')].map((e) =>
+      ({k: e.dataset.config, text: e.textContent, visible: e.offsetParent !== null}));`);
+    console.log(`configurations of node 1: ${JSON.stringify(list.map((r) => r.text))}`);
+    check(list.length === 3 && list.every((r) => r.visible) && rowsAsExpected(list),
+      'node 1 lists its 3 configurations with origin and reached flag');
+    const canvasBefore = await canvasImage();
+    const poseBefore = await run("return window.cfverifyViewer.bodyPose('A');");
+    await click('[data-config="2"]');
+    await sleep(200);
+    const afterConfig = await run(`const v = window.cfverifyViewer;
+      const d = JSON.parse(document.getElementById('cfverify-data').textContent);
+      return {selection: v.selection, configuration: v.configuration, pose: v.bodyPose('A'),
+              link: v.bodyPose('link_2'), expected: d.states['1'].configurations[2].bodies,
+              info: document.getElementById('info').textContent,
+              selected: [...document.querySelectorAll('#configs .config.selected')].map((e) => e.dataset.config)};`);
+    check(afterConfig.configuration === 2 && afterConfig.selection.id === 1 &&
+      afterConfig.selected.length === 1 && afterConfig.selected[0] === '2',
+      `click on configuration 2 selected it (${JSON.stringify({ c: afterConfig.configuration, s: afterConfig.selected })})`);
+    const near = (p, q) => Array.isArray(p) && Array.isArray(q) && p.length === 7 && q.length === 7 &&
+      p.every((x, i) => Math.abs(x - q[i]) < 1e-6);
+    check(near(afterConfig.pose, afterConfig.expected.A) && near(afterConfig.link, afterConfig.expected.link_2),
+      `A and link_2 are drawn at configuration 2's poses (A at ${JSON.stringify(afterConfig.pose)})`);
+    const shift = Math.hypot(...[0, 1, 2].map((i) => afterConfig.pose[i] - poseBefore[i]));
+    check(shift > 0.03, `A moved ${(100 * shift).toFixed(1)} cm from configuration 0 to 2`);
+    check(/configuration 2 of 3/.test(afterConfig.info) && /end of arc 0 -> 1/.test(afterConfig.info),
+      'the info box names configuration 2 and where it comes from');
+    const canvasAfter = await canvasImage();
+    const configMoved = changedShare(canvasBefore, canvasAfter,
+      { x: 0, y: 0, width: canvasAfter.width, height: canvasAfter.height });
+    check(configMoved > 0.002, `the 3-D view changed with the configuration (${(100 * configMoved).toFixed(2)} % of the canvas)`);
+    await screenshot('configuration.png');
+    await click('[data-config="0"]');
+    const back = await run("return window.cfverifyViewer.bodyPose('A');");
+    check(near(back, poseBefore), 'configuration 0 puts A back at the state\'s pose');
+
     // An infeasible node: A alone at its configuration, the robot as a ghost.
     await click('[data-node="3"]');
     const ghost = await run(`return {selection: window.cfverifyViewer.selection,
-      info: document.getElementById('info').textContent};`);
+      info: document.getElementById('info').textContent,
+      configs: getComputedStyle(document.getElementById('configs')).display};`);
     check(ghost.selection.id === 3 && /infeasible/.test(ghost.info) && /no joint vector/.test(ghost.info),
       'the infeasible node shows its reason and A alone');
+    check(ghost.configs === 'none', 'the infeasible node lists no configurations');
 
     // 2. A feasible arc: its witness motion plays with the slider.
     await click('[data-arc="0"]');
     const afterArc = await run(`const v = window.cfverifyViewer;
       return {selection: v.selection, slider: !document.getElementById('slider').disabled,
-              max: Number(document.getElementById('slider').max)};`);
+              max: Number(document.getElementById('slider').max),
+              info: document.getElementById('info').textContent};`);
     check(afterArc.selection && afterArc.selection.kind === 'arc' && afterArc.selection.index === 0 &&
-      afterArc.slider && afterArc.max > 10, `click on arc 0 -> 1 loaded its motion (${JSON.stringify(afterArc)})`);
+      afterArc.slider && afterArc.max > 10, `click on arc 0 -> 1 loaded its motion (${JSON.stringify(afterArc.selection)}, ${afterArc.max})`);
+    check(/starts at configuration 0 of node 0 \(own/.test(afterArc.info) &&
+      /ends at configuration 2 of node 1 \(end of arc 0 -> 1, reached\)/.test(afterArc.info),
+      `the arc names the configurations it joins (${afterArc.info.split('\n').filter((l) => /configuration/.test(l)).join('; ')})`);
+    const nodeCanvas = canvasBefore;
     let frame = 0;
     for (let i = 0; i < 300 && frame < afterArc.max; ++i) {
       await sleep(100);
@@ -308,8 +359,9 @@ async function main() {
     const arcShot = await screenshot('arc.png');
     const arcScene = analyse(arcShot, areas.scene);
     check(arcScene.orange > 2000 && arcScene.differing > 0.05, 'the scene still renders at the end of the motion');
-    const moved = changedShare(nodeShot, arcShot, areas.scene);
-    check(moved > 0.002, `the robot moved between the node and the motion's end (${(100 * moved).toFixed(2)} % of the scene changed)`);
+    const arcCanvas = await canvasImage();
+    const moved = changedShare(nodeCanvas, arcCanvas, { x: 0, y: 0, width: arcCanvas.width, height: arcCanvas.height });
+    check(moved > 0.002, `the robot moved between the node and the motion's end (${(100 * moved).toFixed(2)} % of the canvas changed)`);
 
     // 3. The infeasible arc and the slider.
     await click('[data-arc="1"]');
@@ -342,7 +394,7 @@ async function main() {
 
     const failed = checks.filter((c) => !c.ok);
     console.log(`${checks.length - failed.length} passed, ${failed.length} failed`);
-    console.log(`screenshots: ${out}/node.png, arc.png, viewer.png, viewer-contacts.png`);
+    console.log(`screenshots: ${out}/node.png, configuration.png, arc.png, viewer.png, viewer-contacts.png`);
     return failed.length ? 1 : 0;
   } finally {
     if (session) await request(port, 'DELETE', `/session/${session}`).catch(() => {});

@@ -57,9 +57,11 @@ inline Eigen::VectorXd SolveFor(const TestScene& t, const Pose& X_base_A,
   return ik.solutions[best];
 }
 
-// A joint-space line from qa to qb in `steps` + 1 frames; the phase is 1, 2, 3 by thirds; CF
-// and contacts are left to the builder (computed from A's pose), except the CF text, set here.
-inline ViewerMotion Interpolate(const TestScene& t, int from, int to, int steps) {
+// The motion of the arc (from, to): a joint-space line from qa to qb in `steps` + 1 frames; the
+// phase is 1, 2, 3 by thirds; contacts are left to the builder (computed from A's pose), the CF
+// text is set here.
+inline ViewerMotion Interpolate(const TestScene& t, int from, int to, const Eigen::VectorXd& qa,
+                                const Eigen::VectorXd& qb, int steps) {
   ViewerMotion m;
   m.from = from;
   m.to = to;
@@ -67,7 +69,7 @@ inline ViewerMotion Interpolate(const TestScene& t, int from, int to, int steps)
   for (int k = 0; k <= steps; ++k) {
     const double s = static_cast<double>(k) / steps;
     ViewerFrame f;
-    f.q = (1.0 - s) * t.node_q[from] + s * t.node_q[to];
+    f.q = (1.0 - s) * qa + s * qb;
     f.phase = 1 + std::min(2, 3 * k / (steps + 1));
     const Pose X_base_A = robot::ForwardKinematics(t.robot, ws, f.q, t.scene.X_tip_A);
     f.cf = contact::DetectContacts(*t.contact_A, *t.contact_B, X_base_A, t.scene.X_base_B)
@@ -77,9 +79,26 @@ inline ViewerMotion Interpolate(const TestScene& t, int from, int to, int steps)
   return m;
 }
 
+inline ViewerConfiguration Configuration(ViewerConfigOrigin origin, const Eigen::VectorXd& q,
+                                         bool reached) {
+  ViewerConfiguration c;
+  c.origin = origin;
+  c.q = q;
+  c.reached = reached;
+  return c;
+}
+
 // Nodes: 0 face-face (start), 1 edge-face, 2 vertex-face (feasible, reachable), 3 edge-face
 // on the far edge (infeasible: A is shown alone). Arcs: 0 -> 1 and 1 -> 2 feasible with a
 // motion (the second has 400 frames, so it is subsampled), 0 -> 3 infeasible.
+// Configurations, as a verification with chained reachability would give them:
+//   node 0: 0 own (reached: the start), 1 sample 1 (A 4 cm along x and turned 30 degrees about
+//           the vertical; not reached);
+//   node 1: 0 own (reached: joined from 2), 1 sample 2 (5 cm along -x; not reached), 2 the end
+//           of arc 0 -> 1 (4 cm along x; reached);
+//   node 2: 0 own (not reached), 1 the end of arc 1 -> 2 (3 cm along -y; reached).
+// Arc 0 -> 1 runs from configuration 0 of node 0 to configuration 2 of node 1; arc 1 -> 2 from
+// configuration 0 of node 1 to configuration 1 of node 2.
 inline std::unique_ptr<TestScene> MakeTestScene() {
   auto t = std::make_unique<TestScene>(TestScene{
       robot::RobotModel::FromUrdfFile(Kuka361Urdf()), nullptr, nullptr, {}, {}, {}, {}, {}});
@@ -148,12 +167,41 @@ inline std::unique_ptr<TestScene> MakeTestScene() {
   }
   t->graph.start = 0;
   t->graph.arcs = {
-      {0, 1, ViewerArcStatus::kFeasible, true, "", "test data: joint-space interpolation"},
-      {0, 3, ViewerArcStatus::kInfeasible, false, "infeasible_node", "node 3 is infeasible"},
-      {1, 2, ViewerArcStatus::kFeasible, true, "", "test data: joint-space interpolation"},
+      {0, 1, ViewerArcStatus::kFeasible, true, "", "test data: joint-space interpolation", 0, 2},
+      {0, 3, ViewerArcStatus::kInfeasible, false, "infeasible_node", "node 3 is infeasible",
+       std::nullopt, std::nullopt},
+      {1, 2, ViewerArcStatus::kFeasible, true, "", "test data: joint-space interpolation", 0, 1},
   };
-  t->motions.push_back(Interpolate(*t, 0, 1, 120));
-  t->motions.push_back(Interpolate(*t, 1, 2, 399));
+
+  // Further configurations: A moved (and turned) on B's top, its contacts kept.
+  auto moved = [&](const Pose& X, const Eigen::Vector3d& d) {
+    return Pose(Eigen::Translation3d(d)) * X;
+  };
+  const Eigen::VectorXd* q = t->node_q.data();
+  const Pose sample_0 = RotationAbout(centre + Eigen::Vector3d(0.04, 0.0, 0.0),
+                                      Eigen::Vector3d::UnitZ(), 30.0 * std::numbers::pi / 180.0) *
+                        moved(flat, Eigen::Vector3d(0.04, 0.0, 0.0));
+  const Eigen::VectorXd q_sample_0 = SolveFor(*t, sample_0, q[0]);
+  const Eigen::VectorXd q_sample_1 = SolveFor(*t, moved(edge_face, {-0.05, 0.0, 0.0}), q[1]);
+  const Eigen::VectorXd q_end_01 = SolveFor(*t, moved(edge_face, {0.04, 0.0, 0.0}), q[1]);
+  const Eigen::VectorXd q_end_12 = SolveFor(*t, moved(vertex_face, {0.0, -0.03, 0.0}), q[2]);
+  using O = ViewerConfigOrigin;
+  t->states[0].configurations = {Configuration(O::kOwn, q[0], true),
+                                 Configuration(O::kSample, q_sample_0, false)};
+  t->states[0].configurations[1].sample = 1;
+  t->states[1].configurations = {Configuration(O::kOwn, q[1], true),
+                                 Configuration(O::kSample, q_sample_1, false),
+                                 Configuration(O::kArc, q_end_01, true)};
+  t->states[1].configurations[1].sample = 2;
+  t->states[1].configurations[2].arc_from = 0;
+  t->states[1].configurations[2].arc_to = 1;
+  t->states[2].configurations = {Configuration(O::kOwn, q[2], false),
+                                 Configuration(O::kArc, q_end_12, true)};
+  t->states[2].configurations[1].arc_from = 1;
+  t->states[2].configurations[1].arc_to = 2;
+
+  t->motions.push_back(Interpolate(*t, 0, 1, q[0], q_end_01, 120));
+  t->motions.push_back(Interpolate(*t, 1, 2, q[1], q_end_12, 399));
   return t;
 }
 

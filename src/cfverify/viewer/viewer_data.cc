@@ -1,6 +1,7 @@
 #include "cfverify/viewer/viewer_data.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <set>
@@ -74,6 +75,11 @@ class Poser {
   Poser(const ViewerScene& scene, std::vector<int> link_bodies)
       : scene_(scene), ws_(*scene.robot), link_bodies_(std::move(link_bodies)) {}
 
+  // Throws unless q is a joint vector of the robot (size, finite), naming `where`.
+  void CheckJointVector(const Eigen::VectorXd& q, std::string_view where) const {
+    scene_.robot->CheckJointVector(q, where);
+  }
+
   // {"q", "bodies", "contacts"} at q (may be empty when X_base_A is given).
   json State(const Eigen::VectorXd& q, const std::optional<Pose>& X_base_A_given,
              const std::optional<std::vector<ViewerContact>>& contacts, std::string_view where) {
@@ -135,6 +141,40 @@ std::string_view ViewerArcStatusName(ViewerArcStatus status) {
       return "infeasible";
   }
   return "unchecked";
+}
+
+std::string_view ViewerConfigOriginName(ViewerConfigOrigin origin) {
+  switch (origin) {
+    case ViewerConfigOrigin::kOwn:
+      return "own";
+    case ViewerConfigOrigin::kSample:
+      return "sample";
+    case ViewerConfigOrigin::kLifted:
+      return "lifted";
+    case ViewerConfigOrigin::kArc:
+      return "arc";
+  }
+  return "own";
+}
+
+int MotionFrameLimit(const std::vector<int>& num_frames, int max_motion_frames,
+                     int max_total_frames) {
+  max_motion_frames = std::max(max_motion_frames, 2);
+  if (max_total_frames <= 0) return max_motion_frames;
+  auto kept = [&](int limit) {
+    long long total = 0;
+    for (int n : num_frames) total += std::min(std::max(n, 0), limit);
+    return total;
+  };
+  if (kept(max_motion_frames) <= max_total_frames) return max_motion_frames;
+  // kept() grows with the limit: the largest limit that fits, by bisection.
+  int lo = 2, hi = max_motion_frames;  // kept(hi) > max_total_frames
+  if (kept(lo) > max_total_frames) return lo;
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (kept(mid) <= max_total_frames ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 std::vector<int> SubsampleFrames(int num_frames, int max_frames) {
@@ -224,10 +264,25 @@ json BodiesJson(const ViewerScene& scene, const robot::ShapeMeshOptions& mesh_op
   return bodies;
 }
 
+// Throws unless `k`, when given, is a configuration of node `id` (`configurations`: their
+// number per node).
+json ConfigurationIndex(const std::optional<int>& k, int id,
+                        const std::map<int, int>& configurations, const std::string& what) {
+  if (!k) return nullptr;
+  const auto it = configurations.find(id);
+  const int count = it == configurations.end() ? 0 : it->second;
+  if (*k < 0 || *k >= count) {
+    throw Error(ErrorCode::kInvalidArgument, StrCat("viewer: ", what, " names configuration ", *k,
+                                                    " of node ", id, ", which has ", count));
+  }
+  return *k;
+}
+
 // The graph's nodes and arcs; each arc names the index of the motion with the same ends, and
-// every id a motion, an arc or the start names must be a node's. Fills node_ids.
+// every id a motion, an arc or the start names must be a node's, every configuration an arc
+// names one of its state's (`configurations`: their number per node). Fills node_ids.
 json GraphJson(const ViewerGraph& graph, const std::vector<ViewerMotion>& motions,
-               std::set<int>& node_ids) {
+               const std::map<int, int>& configurations, std::set<int>& node_ids) {
   json nodes = json::array();
   for (const ViewerNode& n : graph.nodes) {
     if (!node_ids.insert(n.id).second) {
@@ -261,7 +316,11 @@ json GraphJson(const ViewerGraph& graph, const std::vector<ViewerMotion>& motion
                     {"reachable", a.reachable},
                     {"reason", a.reason},
                     {"message", a.message},
-                    {"motion", it == motion_of.end() ? json(nullptr) : json(it->second)}});
+                    {"motion", it == motion_of.end() ? json(nullptr) : json(it->second)},
+                    {"start_configuration", ConfigurationIndex(a.start_configuration, a.from,
+                                                               configurations, what + " start")},
+                    {"end_configuration", ConfigurationIndex(a.end_configuration, a.to,
+                                                             configurations, what + " end")}});
   }
   if (graph.start) check_node(*graph.start, "the start");
   return {{"nodes", std::move(nodes)},
@@ -269,28 +328,109 @@ json GraphJson(const ViewerGraph& graph, const std::vector<ViewerMotion>& motion
           {"start", graph.start ? json(*graph.start) : json(nullptr)}};
 }
 
-// Each motion's frames, subsampled to options.max_motion_frames, posed.
-json MotionsJson(const robot::RobotModel& model, const std::vector<ViewerMotion>& motions,
-                 const ViewerOptions& options, Poser& posed) {
+// A state's configurations, posed, each with where it comes from and whether it was reached.
+json ConfigurationsJson(const ViewerState& s, Poser& posed) {
+  json out = json::array();
+  for (size_t k = 0; k < s.configurations.size(); ++k) {
+    const ViewerConfiguration& c = s.configurations[k];
+    const std::string where = StrCat("viewer: node ", s.node, " configuration ", k, " q");
+    if (c.q.size() == 0) posed.CheckJointVector(c.q, where);  // throws: a configuration needs q
+    json config = posed.State(c.q, std::nullopt, c.contacts, where);
+    config["origin"] = ViewerConfigOriginName(c.origin);
+    config["reached"] = c.reached;
+    if (c.origin == ViewerConfigOrigin::kSample) config["sample"] = c.sample;
+    if (c.origin == ViewerConfigOrigin::kLifted) config["source"] = c.source;
+    if (c.origin == ViewerConfigOrigin::kArc) {
+      config["arc"] = {{"from", c.arc_from}, {"to", c.arc_to}};
+    }
+    out.push_back(std::move(config));
+  }
+  return out;
+}
+
+// Frame k of motion m, posed: {"q", "bodies", "contacts", "step", "phase", "cf"}.
+json FrameJson(const robot::RobotModel& model, const ViewerMotion& m, int k, Poser& posed) {
+  const ViewerFrame& f = m.frames[k];
+  const std::string where = StrCat("viewer: motion ", m.from, " -> ", m.to, " frame ", k, " q");
+  if (f.q.size() == 0) model.CheckJointVector(f.q, where);  // throws: a frame needs q
+  json frame = posed.State(f.q, std::nullopt, f.contacts, where);
+  frame["step"] = k;
+  frame["phase"] = f.phase;
+  frame["cf"] = f.cf;
+  return frame;
+}
+
+json MotionJson(const ViewerMotion& m, json frames) {
+  return {{"from", m.from},
+          {"to", m.to},
+          {"num_steps", m.frames.size()},
+          {"frames", std::move(frames)}};
+}
+
+// Each motion's kept frames (at most `limit`), posed; and the bytes the frames take in the
+// document's text.
+json MotionsAt(const robot::RobotModel& model, const std::vector<ViewerMotion>& motions, int limit,
+               Poser& posed, long long& frame_bytes) {
+  frame_bytes = 0;
   json motions_json = json::array();
   for (const ViewerMotion& m : motions) {
     json frames = json::array();
-    const std::vector<int> kept =
-        SubsampleFrames(static_cast<int>(m.frames.size()), options.max_motion_frames);
-    for (int k : kept) {
-      const ViewerFrame& f = m.frames[k];
-      const std::string where = StrCat("viewer: motion ", m.from, " -> ", m.to, " frame ", k, " q");
-      if (f.q.size() == 0) model.CheckJointVector(f.q, where);  // throws: a frame needs q
-      json frame = posed.State(f.q, std::nullopt, f.contacts, where);
-      frame["step"] = k;
-      frame["phase"] = f.phase;
-      frame["cf"] = f.cf;
+    for (int k : SubsampleFrames(static_cast<int>(m.frames.size()), limit)) {
+      json frame = FrameJson(model, m, k, posed);
+      frame_bytes += static_cast<long long>(frame.dump().size()) + 1;  // and a comma
       frames.push_back(std::move(frame));
     }
-    motions_json.push_back({{"from", m.from},
-                            {"to", m.to},
-                            {"num_steps", m.frames.size()},
-                            {"frames", std::move(frames)}});
+    motions_json.push_back(MotionJson(m, std::move(frames)));
+  }
+  return motions_json;
+}
+
+// The frame budget for `frame_room` bytes of frames at `mean` bytes a frame, within
+// options.max_total_frames.
+long long FramesThatFit(long long frame_room, double mean, const ViewerOptions& options) {
+  long long fit = static_cast<long long>(static_cast<double>(std::max(0LL, frame_room)) / mean);
+  if (options.max_total_frames > 0) fit = std::min<long long>(fit, options.max_total_frames);
+  return std::clamp(fit, 1LL, static_cast<long long>(INT_MAX));  // 1: the ends only
+}
+
+// Each motion's frames, subsampled to options.max_motion_frames and, across motions, to the
+// frame budget (options.max_total_frames and what options.max_data_bytes leaves beyond
+// `fixed_bytes`, the document without its motions; MotionFrameLimit), posed. The size target
+// first takes the mean size of the first, middle and last frame of every motion; when the
+// frames kept then take more room than is left, they are chosen once more at their own mean.
+json MotionsJson(const robot::RobotModel& model, const std::vector<ViewerMotion>& motions,
+                 const ViewerOptions& options, long long fixed_bytes, Poser& posed) {
+  std::vector<int> num_frames;
+  for (const ViewerMotion& m : motions) num_frames.push_back(static_cast<int>(m.frames.size()));
+  long long budget = options.max_total_frames > 0 ? options.max_total_frames : 0;
+  long long frame_room = 0;  // bytes left for the frames (with max_data_bytes)
+  const bool sized = options.max_data_bytes > 0 && !motions.empty();
+  if (sized) {
+    frame_room = options.max_data_bytes - fixed_bytes;
+    long long sampled = 0, sampled_bytes = 0;
+    for (const ViewerMotion& m : motions) {
+      frame_room -= static_cast<long long>(MotionJson(m, json::array()).dump().size()) + 1;
+      for (int k : SubsampleFrames(static_cast<int>(m.frames.size()), 3)) {
+        sampled_bytes += static_cast<long long>(FrameJson(model, m, k, posed).dump().size()) + 1;
+        ++sampled;
+      }
+    }
+    if (sampled > 0) {
+      budget = FramesThatFit(frame_room, static_cast<double>(sampled_bytes) / sampled, options);
+    }
+  }
+  const int limit =
+      MotionFrameLimit(num_frames, options.max_motion_frames, static_cast<int>(budget));
+  long long frame_bytes = 0;
+  json motions_json = MotionsAt(model, motions, limit, posed, frame_bytes);
+  if (sized && frame_bytes > frame_room && limit > 2) {
+    long long kept = 0;
+    for (int n : num_frames) kept += std::min(n, limit);
+    const int again = MotionFrameLimit(
+        num_frames, options.max_motion_frames,
+        static_cast<int>(FramesThatFit(
+            frame_room, static_cast<double>(frame_bytes) / static_cast<double>(kept), options)));
+    if (again < limit) motions_json = MotionsAt(model, motions, again, posed, frame_bytes);
   }
   return motions_json;
 }
@@ -309,19 +449,28 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
   json meshes = json::object();
   std::vector<int> link_bodies;
   json bodies = BodiesJson(scene, mesh_options, meshes, link_bodies);
+  std::map<int, int> configurations;  // per node (the last state of a node counts)
+  for (const ViewerState& s : states) {
+    configurations[s.node] = static_cast<int>(s.configurations.size());
+  }
   std::set<int> node_ids;
-  json graph_json = GraphJson(graph, motions, node_ids);
+  json graph_json = GraphJson(graph, motions, configurations, node_ids);
 
   Poser posed(scene, link_bodies);
   json states_json = json::object();
   for (const ViewerState& s : states) {
     const std::string where = StrCat("viewer: node ", s.node, " q");
     CheckNode(node_ids, s.node, "a state");
-    if (s.q.size() == 0 && !s.X_base_A) continue;
-    states_json[std::to_string(s.node)] = posed.State(s.q, s.X_base_A, s.contacts, where);
+    if (s.q.size() == 0 && !s.X_base_A) {
+      // Nothing to pose but the configurations, if any: keep them for the page to offer.
+      if (s.configurations.empty()) continue;
+      states_json[std::to_string(s.node)] = {
+          {"q", nullptr}, {"bodies", json::object()}, {"contacts", json::array()}};
+    } else {
+      states_json[std::to_string(s.node)] = posed.State(s.q, s.X_base_A, s.contacts, where);
+    }
+    states_json[std::to_string(s.node)]["configurations"] = ConfigurationsJson(s, posed);
   }
-
-  json motions_json = MotionsJson(model, motions, options, posed);
 
   json robot_json = {{"name", model.name()},
                      {"base_link", model.base_link()},
@@ -329,10 +478,14 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                      {"joints", json::array()}};
   for (const robot::JointInfo& j : model.joints()) robot_json["joints"].push_back(j.name);
 
-  return {{"format", kViewerFormat},          {"title", scene.title},
-          {"robot", std::move(robot_json)},   {"meshes", std::move(meshes)},
-          {"bodies", std::move(bodies)},      {"graph", std::move(graph_json)},
-          {"states", std::move(states_json)}, {"motions", std::move(motions_json)}};
+  json data = {{"format", kViewerFormat},          {"title", scene.title},
+               {"robot", std::move(robot_json)},   {"meshes", std::move(meshes)},
+               {"bodies", std::move(bodies)},      {"graph", std::move(graph_json)},
+               {"states", std::move(states_json)}, {"motions", json::array()}};
+  const long long fixed_bytes =
+      options.max_data_bytes > 0 ? static_cast<long long>(data.dump().size()) : 0;
+  data["motions"] = MotionsJson(model, motions, options, fixed_bytes, posed);
+  return data;
 }
 
 std::string ViewerHtml(const json& data) {

@@ -71,12 +71,32 @@ struct ViewerArc {
   bool reachable = false;
   std::string reason;
   std::string message;
+  // Feasible arcs: the configuration of `from`'s state the witness starts at and the one of
+  // `to`'s state it ends at (indices into ViewerState::configurations; nullopt: not known).
+  std::optional<int> start_configuration;
+  std::optional<int> end_configuration;
 };
 
 struct ViewerGraph {
   std::vector<ViewerNode> nodes;
   std::vector<ViewerArc> arcs;
   std::optional<int> start;
+};
+
+// Where a configuration of a state comes from (the verification's ConfigOrigin).
+enum class ViewerConfigOrigin { kOwn, kSample, kLifted, kArc };
+std::string_view ViewerConfigOriginName(ViewerConfigOrigin origin);  // "own", "sample", ...
+
+// One configuration of a state: a joint vector that puts A in the state's CF, posed by forward
+// kinematics like a state's.
+struct ViewerConfiguration {
+  ViewerConfigOrigin origin = ViewerConfigOrigin::kOwn;
+  int sample = 0;                  // kSample: the sample's number
+  int source = -1;                 // kLifted: the node whose orientation A keeps (-1: none)
+  int arc_from = -1, arc_to = -1;  // kArc: the arc whose witness ends here
+  Eigen::VectorXd q;               // required (num_joints values)
+  bool reached = false;            // a chain of motions from the start reaches it
+  std::optional<std::vector<ViewerContact>> contacts;  // nullopt: computed (see ViewerScene)
 };
 
 // The robot in a node's state. With q (num_joints values), links and A are posed by forward
@@ -87,6 +107,10 @@ struct ViewerState {
   Eigen::VectorXd q;  // size 0: none
   std::optional<Pose> X_base_A;
   std::optional<std::vector<ViewerContact>> contacts;  // nullopt: computed (see ViewerScene)
+  // Every configuration of the state, numbered from 0 as the verification numbers them: the
+  // node check's (0: the chosen one, q above), then one per feasible arc whose witness ends in
+  // the state. May be empty.
+  std::vector<ViewerConfiguration> configurations;
 };
 
 // One state of a witness motion.
@@ -106,7 +130,19 @@ struct ViewerMotion {
 
 struct ViewerOptions {
   int max_motion_frames = 300;  // longer motions are subsampled (first and last always kept)
-  int shape_segments = 32;      // tessellation of cylinders and spheres (robot::ShapeMeshOptions)
+  // Large graphs: a target for the size of the data document (its JSON text, bytes; the page
+  // adds about 0.6 MB of script). The meshes, the graph and the states are written whole; the
+  // motions' frames share the rest: as many frames as fit at their mean size (estimated from
+  // the first, middle and last frame of every motion, and once more from the frames kept when
+  // those take more room) form the frame budget. A frame of a 6-joint robot takes 0.65 to
+  // 1.7 kB. <= 0: no size target.
+  long long max_data_bytes = 24'000'000;
+  // A frame budget of its own (the smaller one counts; <= 0: none). Within the budget every
+  // motion is cut to the same limit, the largest that fits (MotionFrameLimit: motions shorter
+  // than it keep all their frames); a motion keeps at least its first and last frame, so the
+  // budget is exceeded when it is below two per motion.
+  int max_total_frames = 0;
+  int shape_segments = 32;  // tessellation of cylinders and spheres (robot::ShapeMeshOptions)
 };
 
 // The frame indices kept when `num_frames` frames are cut down to at most `max_frames`
@@ -114,9 +150,16 @@ struct ViewerOptions {
 // num_frames <= max_frames).
 std::vector<int> SubsampleFrames(int num_frames, int max_frames);
 
+// The per-motion frame limit for motions of `num_frames` frames each (ViewerOptions): the
+// largest limit L in [2, max_motion_frames] with sum min(n, L) <= max_total_frames, or 2 when
+// none fits; max_motion_frames when max_total_frames <= 0 or every motion fits whole.
+int MotionFrameLimit(const std::vector<int>& num_frames, int max_motion_frames,
+                     int max_total_frames);
+
 // The data document (docs/viewer.md). Throws Error(kInvalidArgument) on a missing robot, a
-// joint vector of the wrong size or not finite (naming the node or motion and frame), duplicate
-// body names, a state or motion naming no node, or an arc whose ends are not nodes.
+// joint vector of the wrong size or not finite (naming the node, configuration, or motion and
+// frame), duplicate body names, a state or motion naming no node, an arc whose ends are not
+// nodes, or an arc's start or end configuration that its state does not have.
 nlohmann::json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                                const std::vector<ViewerState>& states,
                                const std::vector<ViewerMotion>& motions,

@@ -103,6 +103,15 @@ class Line {
     out_ += ']';
     return *this;
   }
+  Line& Vectors(const std::vector<Eigen::VectorXd>& vs) {
+    out_ += '[';
+    for (size_t i = 0; i < vs.size(); ++i) {
+      if (i) out_ += ',';
+      Vector(vs[i]);
+    }
+    out_ += ']';
+    return *this;
+  }
   // A pose: its 4x4 matrix's top three rows, column-major (linear, then translation), or all 16
   // entries when the last row is not exactly (0, 0, 0, 1).
   Line& PoseValue(const Pose& X) {
@@ -264,6 +273,7 @@ NodeResult ReadNode(const json& j) {
   n.q = ReadVector(At(j, "q"));
   n.X_BA = ReadPose(At(j, "X_BA"));
   n.sample = ReadInt32(At(j, "sample"));
+  n.lifted_source = ReadInt32(At(j, "lifted_source"));
   n.samples_tried = ReadInt32(At(j, "samples_tried"));
   n.ik_solutions = ReadInt32(At(j, "ik_solutions"));
   const json& candidates = At(j, "candidates");
@@ -387,14 +397,10 @@ std::string NodeRecordLine(const NodeResult& n) {
   l.Key("q").Vector(n.q);
   l.Key("X_BA").PoseValue(n.X_BA);
   l.Key("sample").Int(n.sample);
+  l.Key("lifted_source").Int(n.lifted_source);
   l.Key("samples_tried").Int(n.samples_tried);
   l.Key("ik_solutions").Int(n.ik_solutions);
-  l.Key("candidates").Raw("[");
-  for (size_t i = 0; i < n.candidates.size(); ++i) {
-    if (i) l.Raw(",");
-    l.Vector(n.candidates[i]);
-  }
-  l.Raw("]");
+  l.Key("candidates").Vectors(n.candidates);
   l.Key("further").Raw("[");
   for (size_t i = 0; i < n.further.size(); ++i) {
     const StateConfiguration& c = n.further[i];
@@ -404,12 +410,7 @@ std::string NodeRecordLine(const NodeResult& n) {
     l.Key("sample").Int(c.sample);
     l.Key("source").Int(c.source);
     l.Key("X_BA").PoseValue(c.X_BA);
-    l.Key("candidates").Raw("[");
-    for (size_t k = 0; k < c.candidates.size(); ++k) {
-      if (k) l.Raw(",");
-      l.Vector(c.candidates[k]);
-    }
-    l.Raw("]}");
+    l.Key("candidates").Vectors(c.candidates).Raw("}");
   }
   l.Raw("]");
   l.Key("seconds").Double(n.seconds);

@@ -497,6 +497,7 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
         r.message = StrCat(r.message, "; a lifted configuration is feasible");
         r.X_BA = first.X_BA;
         r.candidates = std::move(first.candidates);
+        r.lifted_source = first.source;
       }
     }
     SampleConfigurations(p, tws, node, options, envelope, node_seed, r);
@@ -968,8 +969,11 @@ std::vector<std::vector<ListedConfiguration>> ListConfigurations(const VerifyRes
     for (int k = 0; k < NumConfigurations(n); ++k) {
       ListedConfiguration c;
       if (k == 0) {
-        c.origin = n.sample > 0 ? ConfigOrigin::kSample : ConfigOrigin::kOwn;
+        c.origin = n.lifted_source >= 0 ? ConfigOrigin::kLifted
+                   : n.sample > 0       ? ConfigOrigin::kSample
+                                        : ConfigOrigin::kOwn;
         c.sample = n.sample;
+        c.source = n.lifted_source;
       } else {
         const StateConfiguration& f = n.further[k - 1];
         c.origin = f.origin;

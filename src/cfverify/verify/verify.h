@@ -160,8 +160,11 @@ struct NodeResult {
   Eigen::VectorXd q;                      // the chosen joint vector (feasible nodes)
   Pose X_BA = Pose::Identity();           // the configuration used (the node's own or a sample)
   int sample = 0;                         // 0: the node's own configuration; k: the k-th sample
-  int samples_tried = 0;                  // sampling motions run
-  int ik_solutions = 0;                   // IK solutions of the configuration used (or the own)
+  // >= 0: the configuration used is the free state's lifted one in that node's orientation
+  // (its own had no usable joint vector).
+  int lifted_source = -1;
+  int samples_tried = 0;  // sampling motions run
+  int ik_solutions = 0;   // IK solutions of the configuration used (or the own)
   // Every usable joint vector of the configuration used, in IK order (the chosen one among
   // them). Not written to result.json.
   std::vector<Eigen::VectorXd> candidates;

@@ -31,7 +31,7 @@ struct HeldPeg {
 
   HeldPeg() {
     start.q = peg.StartQ();
-    start.X_WA = model.PoseOfA(*ControllerWorkspace(model).robot_ws, start.q);
+    start.X_WA = model.held()->PoseOfA(*ControllerWorkspace(model).robot_ws, start.q);
     ControllerWorkspace ws(model);
     MotionState s = start;
     BeginMotion(model, ws, task, s);
@@ -116,12 +116,13 @@ BENCHMARK(BM_HeldStepPart_NeighbourRefresh);
 
 void BM_HeldStepPart_Kinematics(benchmark::State& bench) {
   HeldPeg& h = Held();
-  robot::RobotWorkspace ws(h.model.robot());
+  robot::RobotWorkspace ws(h.model.held()->robot());
   robot::Jacobian6Xd J(6, 6);
   size_t i = 0;
   for (auto _ : bench) {
-    const Pose X = robot::ForwardKinematicsAndJacobian(
-        h.model.robot(), ws, h.states[i++ % h.states.size()].q, h.model.X_tip_C(), &J);
+    const Pose X = robot::ForwardKinematicsAndJacobian(h.model.held()->robot(), ws,
+                                                       h.states[i++ % h.states.size()].q,
+                                                       h.model.held()->X_tip_C(), &J);
     benchmark::DoNotOptimize(X.data());
     benchmark::DoNotOptimize(J.data());
   }
@@ -132,9 +133,10 @@ BENCHMARK(BM_HeldStepPart_Kinematics);
 // implicit integration solve.
 void BM_HeldStepPart_LinearAlgebra(benchmark::State& bench) {
   HeldPeg& h = Held();
-  robot::RobotWorkspace ws(h.model.robot());
+  robot::RobotWorkspace ws(h.model.held()->robot());
   robot::Jacobian6Xd J(6, 6);
-  robot::ForwardKinematicsAndJacobian(h.model.robot(), ws, h.start.q, h.model.X_tip_C(), &J);
+  robot::ForwardKinematicsAndJacobian(h.model.held()->robot(), ws, h.start.q,
+                                      h.model.held()->X_tip_C(), &J);
   J.topRows<3>() /= h.model.params().arm_length;
   Eigen::SelfAdjointEigenSolver<Matrix6d> eigen;
   Eigen::LDLT<Matrix6d> ldlt, dyn;
@@ -154,12 +156,13 @@ BENCHMARK(BM_HeldStepPart_LinearAlgebra);
 
 void BM_HeldStepPart_Collision(benchmark::State& bench) {
   HeldPeg& h = Held();
-  robot::CollisionWorkspace ws(h.model.scene());
+  robot::CollisionWorkspace ws(h.model.held()->scene());
   size_t i = 0;
   int hits = 0;
   for (auto _ : bench) {
-    hits += robot::FindFirstCollision(h.model.scene(), ws, h.states[i++ % h.states.size()].q)
-                .has_value();
+    hits +=
+        robot::FindFirstCollision(h.model.held()->scene(), ws, h.states[i++ % h.states.size()].q)
+            .has_value();
   }
   if (hits) bench.SkipWithError("the recorded states collide");
 }
@@ -204,7 +207,8 @@ void BM_Relaxation(benchmark::State& bench) {
   req.to = c.to;
   req.X_WA_start = c.start;
   req.X_WA_goal = c.goal;
-  if (held) req.q_start = T::SolveHeld(m.robot(), c.start, m.X_tip_A(), T::KukaReference());
+  if (held)
+    req.q_start = T::SolveHeld(m.held()->robot(), c.start, m.held()->X_tip_A(), T::KukaReference());
   ControllerWorkspace ws(m);
   int steps = 0;
   double seconds = 0.0;

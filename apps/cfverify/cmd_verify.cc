@@ -262,7 +262,7 @@ void RegisterRelax(CLI::App& app, CliContext& ctx) {
     control::ControllerWorkspace ws(*l.models.held);
     const verify::ArcResult r = verify::CheckArc(problem, ws, nf, nt, options);
     std::vector<std::string> joints;
-    for (const auto& j : l.models.held->robot().joints()) joints.push_back(j.name);
+    for (const auto& j : l.models.held->held()->robot().joints()) joints.push_back(j.name);
     if (!rargs->out.empty() && !r.trajectory.empty()) {
       io::WriteFileAtomically(rargs->out, verify::TrajectoryCsv(r.trajectory, joints));
     }

@@ -86,17 +86,41 @@ robot::CollisionScene MakeHeldScene(const robot::RobotModel& robot,
   return robot::CollisionScene(robot, spec);
 }
 
+HeldPart::HeldPart(HeldSetup setup, const Eigen::Vector3d& p_AC)
+    : setup_(std::move(setup)), X_tip_C_(setup_.X_tip_A * Eigen::Translation3d(p_AC)) {}
+
+Pose HeldPart::PoseOfA(robot::RobotWorkspace& ws, const VectorXd& q) const {
+  return robot::ForwardKinematics(robot(), ws, q, X_tip_A());
+}
+
+double HeldPart::LongestLever() const {
+  const robot::RobotModel& r = robot();
+  robot::RobotWorkspace ws(r);
+  VectorXd q = VectorXd::Zero(r.num_joints());
+  for (int i = 0; i < r.num_joints(); ++i) {
+    q[i] = std::clamp(0.0, r.lower_limits()[i], r.upper_limits()[i]);
+  }
+  robot::Jacobian6Xd J(6, r.num_joints());
+  robot::ComputeJacobian(r, ws, q, X_tip_C_, &J);
+  double lever = 0.0;
+  for (int i = 0; i < r.num_joints(); ++i) lever = std::max(lever, J.col(i).head<3>().norm());
+  return lever;
+}
+
 ControllerModel::ControllerModel(std::shared_ptr<const contact::ContactGeometry> a,
                                  std::shared_ptr<const contact::ContactGeometry> b,
                                  const Pose& X_WB, const ControllerParams& params)
     : a_(std::move(a)), b_(std::move(b)), X_WB_(X_WB) {
+  InitGeometry();
   Init(params);
 }
 
 ControllerModel::ControllerModel(std::shared_ptr<const contact::ContactGeometry> a,
                                  std::shared_ptr<const contact::ContactGeometry> b,
                                  const Pose& X_WB, HeldSetup held, const ControllerParams& params)
-    : a_(std::move(a)), b_(std::move(b)), X_WB_(X_WB), held_(std::move(held)) {
+    : a_(std::move(a)), b_(std::move(b)), X_WB_(X_WB) {
+  InitGeometry();
+  held_ = std::make_shared<const HeldPart>(std::move(held), p_AC_);
   Init(params);
 }
 
@@ -106,7 +130,8 @@ ControllerModel ControllerModel::WithParams(const ControllerParams& params) cons
   return copy;
 }
 
-void ControllerModel::Init(const ControllerParams& params) {
+// A's reference point, radius and pose-goal anchors.
+void ControllerModel::InitGeometry() {
   if (!a_ || !b_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A and B are needed");
   max_radius_ = 0.0;
   const auto& box = a_->poly().bounds_P();
@@ -117,48 +142,17 @@ void ControllerModel::Init(const ControllerParams& params) {
   for (const auto& v : a_->poly().vertices()) {
     max_radius_ = std::max(max_radius_, (v.p_P - p_AC_).norm());
   }
+}
+
+// The parameters, resolved against the parts' scales (and the arm's lever for a held A).
+void ControllerModel::Init(const ControllerParams& params) {
   ParamScales scales;
   scales.default_tolerance = contact::DefaultTolerance(*a_, *b_);
   scales.size_a = a_->poly().size();
-  if (held_) {
-    X_tip_C_ = held_->X_tip_A * Eigen::Translation3d(p_AC_);
-    // The longest lever of a joint axis about C at q = 0 (zero clamped into the limits).
-    const robot::RobotModel& r = held_->scene.robot();
-    robot::RobotWorkspace ws(r);
-    VectorXd q = VectorXd::Zero(r.num_joints());
-    for (int i = 0; i < r.num_joints(); ++i) {
-      q[i] = std::clamp(0.0, r.lower_limits()[i], r.upper_limits()[i]);
-    }
-    robot::Jacobian6Xd J(6, r.num_joints());
-    robot::ComputeJacobian(r, ws, q, X_tip_C_, &J);
-    for (int i = 0; i < r.num_joints(); ++i) {
-      scales.default_arm_length = std::max(scales.default_arm_length, J.col(i).head<3>().norm());
-    }
-  }
+  if (held_) scales.default_arm_length = held_->LongestLever();
   params_ = ResolveParams(params, scales);
   max_step_ = params_.max_step_fraction * params_.contact_tolerance;
   roles_ = MakeRoleTable(params_);
-}
-
-const robot::RobotModel& ControllerModel::robot() const { return scene().robot(); }
-
-const robot::CollisionScene& ControllerModel::scene() const {
-  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
-  return held_->scene;
-}
-
-const Pose& ControllerModel::X_tip_A() const {
-  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
-  return held_->X_tip_A;
-}
-
-const Pose& ControllerModel::X_tip_C() const {
-  if (!held_) throw Error(ErrorCode::kInvalidArgument, "ControllerModel: A is not held");
-  return X_tip_C_;
-}
-
-Pose ControllerModel::PoseOfA(robot::RobotWorkspace& ws, const VectorXd& q) const {
-  return robot::ForwardKinematics(robot(), ws, q, X_tip_A());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -203,9 +197,9 @@ ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
   near.ecs.reserve(64 + 2 * n);
   near.cf.pcs.reserve(64 + n);
   if (m.held()) {
-    const int joints = m.robot().num_joints();
-    robot_ws = std::make_unique<robot::RobotWorkspace>(m.robot());
-    collision_ws = std::make_unique<robot::CollisionWorkspace>(m.scene());
+    const int joints = m.held()->robot().num_joints();
+    robot_ws = std::make_unique<robot::RobotWorkspace>(m.held()->robot());
+    collision_ws = std::make_unique<robot::CollisionWorkspace>(m.held()->scene());
     J.resize(6, joints);
     Js.resize(6, joints);
     q_J.resize(joints);
@@ -272,7 +266,8 @@ bool EndReached(const ControllerModel& m, const ControllerWorkspace& ws, const M
 // J (and X_WC) at q, computed once per joint vector.
 void EnsureJacobian(const ControllerModel& m, ControllerWorkspace& ws, const VectorXd& q) {
   if (ws.J_valid && ws.q_J == q) return;
-  ws.X_WC_J = robot::ForwardKinematicsAndJacobian(m.robot(), *ws.robot_ws, q, m.X_tip_C(), &ws.J);
+  ws.X_WC_J = robot::ForwardKinematicsAndJacobian(m.held()->robot(), *ws.robot_ws, q,
+                                                  m.held()->X_tip_C(), &ws.J);
   ws.q_J = q;
   ws.J_valid = true;
 }
@@ -315,9 +310,10 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
                 "ControllerWorkspace: built for another ControllerModel");
   }
   if (m.held()) {
-    m.robot().CheckJointVector(state.q, "MotionState.q");
-    if (task.q_goal.size() != 0) m.robot().CheckJointVector(task.q_goal, "MotionTask.q_goal");
-    state.X_WA = m.PoseOfA(*ws.robot_ws, state.q);
+    m.held()->robot().CheckJointVector(state.q, "MotionState.q");
+    if (task.q_goal.size() != 0)
+      m.held()->robot().CheckJointVector(task.q_goal, "MotionTask.q_goal");
+    state.X_WA = m.held()->PoseOfA(*ws.robot_ws, state.q);
   } else if (task.q_goal.size() != 0 || state.q.size() != 0) {
     throw Error(ErrorCode::kInvalidArgument,
                 "MotionTask.q_goal / MotionState.q: expected none for a free A");
@@ -343,7 +339,8 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   }
   if (m.held()) {
     EnsureJacobian(m, ws, state.q);
-    if (P.check_link_collisions) robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q);
+    if (P.check_link_collisions)
+      robot::FindFirstCollision(m.held()->scene(), *ws.collision_ws, state.q);
   }
 }
 
@@ -378,11 +375,11 @@ bool AddJointSprings(const ControllerModel& m, ControllerWorkspace& ws, const Mo
                      Matrix6d* K, Vector6d* w_goal, Matrix6d* K_goal) {
   const ControllerParams& P = m.params();
   bool limit_active = false;
-  const int n = m.robot().num_joints();
+  const int n = m.held()->robot().num_joints();
   const double inv_arm = 1.0 / P.arm_length;
   const VectorXd& q = state.q;
-  const auto& lo = m.robot().lower_limits();
-  const auto& hi = m.robot().upper_limits();
+  const auto& lo = m.held()->robot().lower_limits();
+  const auto& hi = m.held()->robot().upper_limits();
   ws.tau.setZero();
   ws.k_tau.setZero();
   for (int i = 0; i < n; ++i) {
@@ -517,9 +514,9 @@ std::optional<MotionStatus> CheckState(const ControllerModel& m, ControllerWorks
   const ControllerParams& P = m.params();
   if (m.held()) {
     const VectorXd& q = state.q;
-    const auto& lo = m.robot().lower_limits();
-    const auto& hi = m.robot().upper_limits();
-    for (int i = 0; i < m.robot().num_joints(); ++i) {
+    const auto& lo = m.held()->robot().lower_limits();
+    const auto& hi = m.held()->robot().upper_limits();
+    for (int i = 0; i < m.held()->robot().num_joints(); ++i) {
       if (q[i] < lo[i] || q[i] > hi[i]) {
         out.joint = i;
         return MotionStatus::kJointLimit;
@@ -528,7 +525,7 @@ std::optional<MotionStatus> CheckState(const ControllerModel& m, ControllerWorks
     RobotTerms(m, ws, q, &out.sigma_min, Minv);
     if (out.sigma_min < P.singular_value_min) return MotionStatus::kSingularity;
     if (P.check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, q)) {
+      if (auto hit = robot::FindFirstCollision(m.held()->scene(), *ws.collision_ws, q)) {
         out.collision = *hit;
         return MotionStatus::kLinkCollision;
       }
@@ -694,7 +691,7 @@ std::string FailureMessage(const ControllerModel& m, const MotionTask& task,
       return StrCat("link collision: '", o.collision.first_name, "' with '",
                     o.collision.second_name, "'");
     case MotionStatus::kJointLimit: {
-      const auto& r = m.robot();
+      const auto& r = m.held()->robot();
       return StrCat("joint ", o.joint + 1, " (", r.joints()[o.joint].name, ") at ",
                     state.q[o.joint], " is beyond its limits [", r.lower_limits()[o.joint], ", ",
                     r.upper_limits()[o.joint], "]");
@@ -720,13 +717,13 @@ std::string FailureMessage(const ControllerModel& m, const MotionTask& task,
 std::string StalledAtJointLimit(const ControllerModel& m, const MotionState& state, int escapes) {
   int joint = 0;
   double nearest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < m.robot().num_joints(); ++i) {
-    const double d = std::min(state.q[i] - m.robot().lower_limits()[i],
-                              m.robot().upper_limits()[i] - state.q[i]);
+  for (int i = 0; i < m.held()->robot().num_joints(); ++i) {
+    const double d = std::min(state.q[i] - m.held()->robot().lower_limits()[i],
+                              m.held()->robot().upper_limits()[i] - state.q[i]);
     if (d < nearest) nearest = d, joint = i;
   }
   return StrCat("stalled against the limit of joint ", joint + 1, " (",
-                m.robot().joints()[joint].name, ") at ", state.q[joint], ", ", nearest,
+                m.held()->robot().joints()[joint].name, ") at ", state.q[joint], ", ", nearest,
                 " from its limit, after ", escapes, " escape attempts");
 }
 

@@ -72,8 +72,28 @@ robot::CollisionScene MakeHeldScene(const robot::RobotModel& robot,
                                     const Pose& X_WB,
                                     std::vector<robot::EnvironmentObject> others = {});
 
+// The robot side of a held A: the robot, its collision scene (B, the obstacles, A), the grasp and
+// A's reference frame C on the tip. Shared by every ControllerModel made from the same setup.
+class HeldPart {
+ public:
+  HeldPart(HeldSetup setup, const Eigen::Vector3d& p_AC);
+
+  const robot::RobotModel& robot() const { return setup_.scene.robot(); }
+  const robot::CollisionScene& scene() const { return setup_.scene; }
+  const Pose& X_tip_A() const { return setup_.X_tip_A; }
+  const Pose& X_tip_C() const { return X_tip_C_; }  // A's axes, origin at C
+  // A's pose for joint vector q.
+  Pose PoseOfA(robot::RobotWorkspace& ws, const Eigen::VectorXd& q) const;
+  // The longest lever of a joint axis about C at q = 0 (clamped into the limits), m.
+  double LongestLever() const;
+
+ private:
+  HeldSetup setup_;
+  Pose X_tip_C_ = Pose::Identity();
+};
+
 // Everything a motion needs that never changes: the parts, B's pose, the resolved parameters,
-// the robot. Cheap to share; thread-safe (const).
+// and for a held A its robot side (held()). Cheap to copy and to share; thread-safe (const).
 class ControllerModel {
  public:
   // Free A. Throws Error(kInvalidArgument) on invalid parameters (ResolveParams).
@@ -89,16 +109,12 @@ class ControllerModel {
   // resolved as the constructors resolve them. Throws Error(kInvalidArgument) on invalid ones.
   ControllerModel WithParams(const ControllerParams& params) const;
 
-  bool held() const { return held_.has_value(); }
+  // The robot side of a held A; null for a free A.
+  const HeldPart* held() const { return held_.get(); }
   const ControllerParams& params() const { return params_; }  // resolved: no 0 left
   const contact::ContactGeometry& a() const { return *a_; }
   const contact::ContactGeometry& b() const { return *b_; }
   const Pose& X_WB() const { return X_WB_; }
-  // Held A only (throws Error(kInvalidArgument) for a free A).
-  const robot::RobotModel& robot() const;
-  const robot::CollisionScene& scene() const;
-  const Pose& X_tip_A() const;
-  const Pose& X_tip_C() const;  // A's reference frame C: A's axes, origin at C
 
   const Eigen::Vector3d& p_AC() const { return p_AC_; }  // reference point, A's frame
   double max_radius() const { return max_radius_; }      // farthest vertex of A from C, m
@@ -107,22 +123,19 @@ class ControllerModel {
   double max_step() const { return max_step_; }  // largest step of a point of A, m
   const std::array<RoleSpec, kNumSpringRoles>& roles() const { return roles_; }
 
-  // A's pose for joint vector q (held A).
-  Pose PoseOfA(robot::RobotWorkspace& ws, const Eigen::VectorXd& q) const;
-
  private:
+  void InitGeometry();
   void Init(const ControllerParams& params);
 
   std::shared_ptr<const contact::ContactGeometry> a_, b_;
   Pose X_WB_;
-  std::optional<HeldSetup> held_;
+  std::shared_ptr<const HeldPart> held_;
   ControllerParams params_;
   Eigen::Vector3d p_AC_ = Eigen::Vector3d::Zero();
   double max_radius_ = 0.0;
   std::array<Eigen::Vector3d, 8> anchors_A_;
   double max_step_ = 0.0;
   std::array<RoleSpec, kNumSpringRoles> roles_;
-  Pose X_tip_C_ = Pose::Identity();  // held A: the reference frame C (A's axes, origin at C)
 };
 
 // ---- The task of one motion ----

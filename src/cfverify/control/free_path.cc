@@ -36,12 +36,13 @@ Pose Interpolate(const Pose& X_1, const Pose& X_2, double f) {
 // vector reached within 1e-3 of the contact tolerance (and the matching rotation), or nothing.
 std::optional<VectorXd> SolveNear(const ControllerModel& m, ControllerWorkspace& ws,
                                   const VectorXd& q, const Pose& X_WC_target) {
+  const HeldPart& held = *m.held();
   const double arm = m.params().arm_length;
   const double precision = 1e-3 * m.params().contact_tolerance;
   VectorXd q_new = q;
   for (int iteration = 0; iteration < 8; ++iteration) {
-    const Pose X_WC =
-        robot::ForwardKinematicsAndJacobian(m.robot(), *ws.robot_ws, q_new, m.X_tip_C(), &ws.J);
+    const Pose X_WC = robot::ForwardKinematicsAndJacobian(held.robot(), *ws.robot_ws, q_new,
+                                                          held.X_tip_C(), &ws.J);
     Vector6d err;
     err.head<3>() = X_WC_target.translation() - X_WC.translation();
     const Eigen::AngleAxisd dR(X_WC_target.linear() * X_WC.linear().transpose());
@@ -68,7 +69,8 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
   if (!m.held()) {
     throw Error(ErrorCode::kInvalidArgument, "free path: expected a held-A controller model");
   }
-  m.robot().CheckJointVector(q_start, "free path: q_start");
+  const HeldPart& arm = *m.held();
+  arm.robot().CheckJointVector(q_start, "free path: q_start");
   const ControllerParams& P = m.params();
   const Pose X_AC = Pose(Eigen::Translation3d(m.p_AC()));
   FreePathResult res;
@@ -82,10 +84,10 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
       res.message = std::move(message);
       return false;
     };
-    if (!m.robot().IsWithinLimits(q)) {
+    if (!arm.robot().IsWithinLimits(q)) {
       return fail(MotionStatus::kJointLimit, "free path: a joint is beyond its limits");
     }
-    robot::ComputeJacobian(m.robot(), *ws.robot_ws, q, m.X_tip_C(), &ws.J);
+    robot::ComputeJacobian(arm.robot(), *ws.robot_ws, q, arm.X_tip_C(), &ws.J);
     const double sigma = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, &JsJst);
     if (sigma < P.singular_value_min) {
       return fail(MotionStatus::kSingularity,
@@ -93,13 +95,13 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
                          " is below ", P.singular_value_min));
     }
     if (P.check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, q)) {
+      if (auto hit = robot::FindFirstCollision(arm.scene(), *ws.collision_ws, q)) {
         return fail(MotionStatus::kLinkCollision,
                     StrCat("free path: link collision: '", hit->first_name, "' with '",
                            hit->second_name, "'"));
       }
     }
-    const Pose X_WA = m.PoseOfA(*ws.robot_ws, q);
+    const Pose X_WA = arm.PoseOfA(*ws.robot_ws, q);
     contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),
                             contact::ContactOptions{P.contact_tolerance, true}, ws.contact_ws,
                             ws.contacts);
@@ -121,7 +123,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
   for (const Pose& X_WA_goal : X_WA_waypoints) {
     const Pose X_WC_goal = X_WA_goal * X_AC;
     while (true) {
-      const Pose X_WC = m.PoseOfA(*ws.robot_ws, q) * X_AC;
+      const Pose X_WC = arm.PoseOfA(*ws.robot_ws, q) * X_AC;
       const double remaining = Displacement(m, X_WC, X_WC_goal);
       if (remaining <= 1e-3 * P.contact_tolerance) break;
       if (res.steps >= max_steps) {
@@ -138,7 +140,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
         const double f = std::min(1.0, bound / remaining);
         next = SolveNear(m, ws, q, Interpolate(X_WC, X_WC_goal, f));
         if (next && (*next - q).lpNorm<Eigen::Infinity>() <= kMaxJointStep) {
-          const Pose X_WC_next = m.PoseOfA(*ws.robot_ws, *next) * X_AC;
+          const Pose X_WC_next = arm.PoseOfA(*ws.robot_ws, *next) * X_AC;
           if (Displacement(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;
         }
         bound *= 0.5;

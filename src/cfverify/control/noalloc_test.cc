@@ -72,7 +72,7 @@ TEST(NoAllocation, HeldStepWithTheKuka361) {
   const MotionTask task = peg.Task(m);
   MotionState start;
   start.q = peg.StartQ();
-  start.X_WA = m.PoseOfA(*ControllerWorkspace(m).robot_ws, start.q);
+  start.X_WA = m.held()->PoseOfA(*ControllerWorkspace(m).robot_ws, start.q);
   long n = 0;
   const int moved = CountSteps(m, task, start, 300, &n);
   EXPECT_EQ(n, 0) << "allocations in 300 held steps (contact, refreshes, FK + Jacobian, "
@@ -94,7 +94,7 @@ TEST(NoAllocation, HeldStepNearJointLimitsAndWithAJointGoal) {
   task.q_goal = testing::SolveHeld(robot, peg.goal, peg.X_tip_A, q0);
   MotionState start;
   start.q = q0;
-  start.X_WA = m.PoseOfA(*ControllerWorkspace(m).robot_ws, start.q);
+  start.X_WA = m.held()->PoseOfA(*ControllerWorkspace(m).robot_ws, start.q);
   long n = 0;
   const int moved = CountSteps(m, task, start, 200, &n);
   EXPECT_EQ(n, 0) << "allocations in 200 held steps with torsion springs";

@@ -43,11 +43,11 @@ RelaxationResult& Fail(RelaxationResult& r, int phase, MotionStatus status, std:
 std::optional<std::string> WhyInvalidStart(const ControllerModel& m, ControllerWorkspace& ws,
                                            const MotionState& state, const ContactFormation& from) {
   if (m.held()) {
-    if (!m.robot().IsWithinLimits(state.q)) {
+    if (!m.held()->robot().IsWithinLimits(state.q)) {
       return "the start joint vector is beyond the joint limits";
     }
     if (m.params().check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(m.scene(), *ws.collision_ws, state.q)) {
+      if (auto hit = robot::FindFirstCollision(m.held()->scene(), *ws.collision_ws, state.q)) {
         return StrCat("the start collides: '", hit->first_name, "' with '", hit->second_name, "'");
       }
     }
@@ -125,9 +125,9 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
 
   // The start C_i.
   if (m.held()) {
-    m.robot().CheckJointVector(req.q_start, "RelaxationRequest.q_start");
+    m.held()->robot().CheckJointVector(req.q_start, "RelaxationRequest.q_start");
     state.q = req.q_start;
-    state.X_WA = m.PoseOfA(*ws.robot_ws, state.q);
+    state.X_WA = m.held()->PoseOfA(*ws.robot_ws, state.q);
   } else {
     state.X_WA = req.X_WA_start;
   }
@@ -149,13 +149,13 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
   VectorXd q_goal;
   if (m.held()) {
     if (req.q_goal.size() != 0) {
-      m.robot().CheckJointVector(req.q_goal, "RelaxationRequest.q_goal");
+      m.held()->robot().CheckJointVector(req.q_goal, "RelaxationRequest.q_goal");
       q_goal = req.q_goal;
-      X_goal = m.PoseOfA(*ws.robot_ws, q_goal);
+      X_goal = m.held()->PoseOfA(*ws.robot_ws, q_goal);
     } else if (X_goal) {
       std::mt19937_64 ik_rng(0);  // the closed form ignores it; keeps `rng` for the motion
-      const robot::IkResult ik =
-          robot::SolveIkForFrame(m.robot(), *ws.robot_ws, *X_goal, m.X_tip_A(), ik_rng);
+      const robot::IkResult ik = robot::SolveIkForFrame(m.held()->robot(), *ws.robot_ws, *X_goal,
+                                                        m.held()->X_tip_A(), ik_rng);
       if (ik.solutions.empty()) {
         return finish(Fail(res, 0, MotionStatus::kGoalUnreachable,
                            StrCat("no inverse kinematics solution for the goal pose ",

@@ -69,12 +69,13 @@ void ExpectRelaxedTo(const ControllerModel& m, const RelaxationResult& r,
 // For a held A: every recorded pose is the forward kinematics of its joint vector, within the
 // limits: A only ever moved as the robot moved it.
 void ExpectPosesFollowTheArm(const ControllerModel& m, const RelaxationResult& r) {
-  robot::RobotWorkspace ws(m.robot());
+  robot::RobotWorkspace ws(m.held()->robot());
   for (size_t i = 0; i < r.trajectory.size(); i += 25) {
     const auto& p = r.trajectory[i];
     ASSERT_EQ(p.q.size(), 6);
-    ASSERT_TRUE(m.robot().IsWithinLimits(p.q));
-    ASSERT_LT((m.PoseOfA(ws, p.q).matrix() - p.X_WA.matrix()).norm(), 1e-12) << "point " << i;
+    ASSERT_TRUE(m.held()->robot().IsWithinLimits(p.q));
+    ASSERT_LT((m.held()->PoseOfA(ws, p.q).matrix() - p.X_WA.matrix()).norm(), 1e-12)
+        << "point " << i;
   }
   // The step limit holds through the arm too (to first order: the joints integrate the
   // linearised motion, so allow a sliver).
@@ -107,7 +108,8 @@ RelaxationResult RunHeld(const ControllerModel& m, const Case& c, bool with_goal
   RelaxationRequest req;
   req.from = c.from;
   req.to = c.to;
-  req.q_start = testing::SolveHeld(m.robot(), c.start, m.X_tip_A(), testing::KukaReference());
+  req.q_start =
+      testing::SolveHeld(m.held()->robot(), c.start, m.held()->X_tip_A(), testing::KukaReference());
   if (with_goal) req.X_WA_goal = c.goal;
   std::mt19937_64 rng(1);
   return RunRelaxation(m, ws, req, rng);
@@ -267,13 +269,13 @@ TEST(HeldRelaxation, NeedingAJointBeyondItsLimitFails) {
   const Scene s = HeldTable();
   const ControllerModel nominal = Held(s);
   const Case c = FaceFaceToEdgeFace(nominal, HeldCubeFlat());
-  const Eigen::VectorXd q0 =
-      testing::SolveHeld(nominal.robot(), c.start, nominal.X_tip_A(), testing::KukaReference());
+  const Eigen::VectorXd q0 = testing::SolveHeld(
+      nominal.held()->robot(), c.start, nominal.held()->X_tip_A(), testing::KukaReference());
   // Joint velocities of the tipping twist: rotation about -y through the pivot edge.
-  robot::RobotWorkspace rws(nominal.robot());
+  robot::RobotWorkspace rws(nominal.held()->robot());
   robot::Jacobian6Xd J(6, 6);
-  const Pose X_WC =
-      robot::ForwardKinematicsAndJacobian(nominal.robot(), rws, q0, nominal.X_tip_C(), &J);
+  const Pose X_WC = robot::ForwardKinematicsAndJacobian(nominal.held()->robot(), rws, q0,
+                                                        nominal.held()->X_tip_C(), &J);
   const Vector3d pivot = c.start.translation() + Vector3d(-0.05, 0, -0.05);
   Vector6d twist;
   twist.tail<3>() = -kY;
@@ -316,20 +318,23 @@ TEST(HeldRelaxation, ALinkHittingAnObstacleFails) {
   const Scene s = HeldTable();
   const ControllerModel nominal = Held(s);
   const Case c = FaceFaceToEdgeFace(nominal, HeldCubeFlat());
-  const Eigen::VectorXd q0 =
-      testing::SolveHeld(nominal.robot(), c.start, nominal.X_tip_A(), testing::KukaReference());
-  const Eigen::VectorXd q1 = testing::SolveHeld(nominal.robot(), c.goal, nominal.X_tip_A(), q0);
-  robot::RobotWorkspace rws(nominal.robot());
-  const int wrist = nominal.robot().FindLink("link_5");
+  const Eigen::VectorXd q0 = testing::SolveHeld(
+      nominal.held()->robot(), c.start, nominal.held()->X_tip_A(), testing::KukaReference());
+  const Eigen::VectorXd q1 =
+      testing::SolveHeld(nominal.held()->robot(), c.goal, nominal.held()->X_tip_A(), q0);
+  robot::RobotWorkspace rws(nominal.held()->robot());
+  const int wrist = nominal.held()->robot().FindLink("link_5");
   ASSERT_GE(wrist, 0);
-  const Vector3d w0 = robot::ComputeLinkPoses(nominal.robot(), rws, q0)[wrist].translation();
-  const Vector3d w1 = robot::ComputeLinkPoses(nominal.robot(), rws, q1)[wrist].translation();
+  const Vector3d w0 =
+      robot::ComputeLinkPoses(nominal.held()->robot(), rws, q0)[wrist].translation();
+  const Vector3d w1 =
+      robot::ComputeLinkPoses(nominal.held()->robot(), rws, q1)[wrist].translation();
   ASSERT_GT((w1 - w0).norm(), 0.01);
   const Vector3d ball = w1 + 0.073 * (w1 - w0).normalized();
   robot::EnvironmentObject obstacle{"obstacle", robot::ObjectShape::Sphere(0.001), At(ball)};
-  HeldSetup held{
-      MakeHeldScene(nominal.robot(), *s.cube, *s.b, testing::KukaGrasp(), s.X_WB, {obstacle}),
-      testing::KukaGrasp()};
+  HeldSetup held{MakeHeldScene(nominal.held()->robot(), *s.cube, *s.b, testing::KukaGrasp(), s.X_WB,
+                               {obstacle}),
+                 testing::KukaGrasp()};
   const ControllerModel m(s.cube, s.b, s.X_WB, std::move(held));
   const RelaxationResult r = RunHeld(m, c);
   std::printf("[ failure ] %s\n", r.message.c_str());

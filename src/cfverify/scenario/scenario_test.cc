@@ -407,7 +407,7 @@ TEST(ScenarioModels, HeldModelPlacesAByForwardKinematicsAndTheGrasp) {
   EXPECT_TRUE(m.held->held());
   EXPECT_TRUE(m.free->X_WB().isApprox(Pose::Identity()));
   EXPECT_TRUE(m.held->X_WB().isApprox(s.X_base_B));
-  EXPECT_TRUE(m.held->X_tip_A().isApprox(s.X_tip_A));
+  EXPECT_TRUE(m.held->held()->X_tip_A().isApprox(s.X_tip_A));
 
   robot::RobotWorkspace ws(*m.robot);
   Eigen::MatrixXd qs(3, 6);
@@ -418,7 +418,7 @@ TEST(ScenarioModels, HeldModelPlacesAByForwardKinematicsAndTheGrasp) {
     const Eigen::VectorXd q = qs.row(i).transpose();
     const Pose X_base_tip = robot::ForwardKinematics(*m.robot, ws, q);
     const Pose expected = X_base_tip * s.X_tip_A;
-    const Pose X_base_A = m.held->PoseOfA(ws, q);
+    const Pose X_base_A = m.held->held()->PoseOfA(ws, q);
     EXPECT_TRUE(X_base_A.isApprox(expected, 1e-12)) << "q = " << q.transpose();
     // The grasp is 0.2 m along the tool axis.
     EXPECT_NEAR((X_base_A.translation() - X_base_tip.translation()).norm(), 0.2, 1e-12);
@@ -444,10 +444,10 @@ TEST(ScenarioModels, HeldModelPlacesAByForwardKinematicsAndTheGrasp) {
   EXPECT_TRUE(m.obstacles[0].X_base_object.isApprox(s.obstacles[0].X_base_O));
   // B, the table and the held A are bodies of the scene.
   bool has_b = false, has_table = false, has_a = false;
-  for (int i = 0; i < m.held->scene().num_bodies(); ++i) {
-    has_b = has_b || m.held->scene().body_name(i) == "B";
-    has_table = has_table || m.held->scene().body_name(i) == "table";
-    has_a = has_a || m.held->scene().body_name(i) == "A";
+  for (int i = 0; i < m.held->held()->scene().num_bodies(); ++i) {
+    has_b = has_b || m.held->held()->scene().body_name(i) == "B";
+    has_table = has_table || m.held->held()->scene().body_name(i) == "table";
+    has_a = has_a || m.held->held()->scene().body_name(i) == "A";
   }
   EXPECT_TRUE(has_b && has_table && has_a);
 }

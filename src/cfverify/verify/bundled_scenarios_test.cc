@@ -146,7 +146,7 @@ TEST_P(BundledScenario, EveryWitnessCsvReplays) {
     SCOPED_TRACE(::testing::Message() << "arc " << arc.at("from") << "->" << arc.at("to"));
     const int from = arc.at("from"), to = arc.at("to");
     const std::vector<CsvRow> rows =
-        ReadCsv(run.out / arc.at("trajectory").get<std::string>(), m.robot().num_joints());
+        ReadCsv(run.out / arc.at("trajectory").get<std::string>(), m.held()->robot().num_joints());
     ASSERT_GE(rows.size(), 2u);
     // The CSV's numbers are exact (shortest round trip).
     const auto& start = NodeJson(run.doc, from)
@@ -175,7 +175,7 @@ TEST_P(BundledScenario, EveryWitnessCsvReplays) {
 TEST_P(BundledScenario, EveryChainIsOneContinuousMotion) {
   const BundledRun& run = RunBundled(GetParam());
   const control::ControllerModel& m = *run.l.models.held;
-  const int n = m.robot().num_joints();
+  const int n = m.held()->robot().num_joints();
   const nlohmann::json& doc = run.doc;
   ASSERT_FALSE(doc.at("start").is_null());
   const Eigen::VectorXd q_start = JsonVector(NodeJson(doc, doc.at("start"))

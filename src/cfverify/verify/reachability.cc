@@ -192,7 +192,7 @@ class Search {
       task.max_steps = kJoinMaxSteps;
       control::MotionState state;
       state.q = QOf(dst);
-      state.X_WA = held.PoseOfA(*ws_.robot_ws, state.q);
+      state.X_WA = held.held()->PoseOfA(*ws_.robot_ws, state.q);
       std::mt19937_64 rng(MixSeed(
           request_.seed ^ kJoinSalt, static_cast<std::uint64_t>(result_.nodes[dst.node].id),
           MixSeed(static_cast<std::uint64_t>(src.config), static_cast<std::uint64_t>(dst.config))));

@@ -37,21 +37,21 @@ inline ::testing::AssertionResult Replays(
     const control::ControllerModel& m, const std::vector<ReplayRow>& rows,
     const std::function<bool(const contact::ContactFormation&)>& cf_allowed,
     double max_joint_step = 1e-3) {
-  robot::RobotWorkspace rws(m.robot());
-  robot::CollisionWorkspace cws(m.scene());
+  robot::RobotWorkspace rws(m.held()->robot());
+  robot::CollisionWorkspace cws(m.held()->scene());
   const double tol = m.params().contact_tolerance;
   if (rows.empty()) return ::testing::AssertionFailure() << "no rows";
   for (size_t i = 0; i < rows.size(); ++i) {
     const Eigen::VectorXd& q = rows[i].q;
-    if (!m.robot().IsWithinLimits(q)) {
+    if (!m.held()->robot().IsWithinLimits(q)) {
       return ::testing::AssertionFailure() << "row " << i << " is beyond the joint limits";
     }
-    if (auto hit = robot::FindFirstCollision(m.scene(), cws, q)) {
+    if (auto hit = robot::FindFirstCollision(m.held()->scene(), cws, q)) {
       return ::testing::AssertionFailure() << "row " << i << ": '" << hit->first_name
                                            << "' collides with '" << hit->second_name << "'";
     }
     const contact::ContactResult c =
-        contact::DetectContacts(m.a(), m.b(), m.PoseOfA(rws, q), m.X_WB(), {tol, false});
+        contact::DetectContacts(m.a(), m.b(), m.held()->PoseOfA(rws, q), m.X_WB(), {tol, false});
     if (c.penetrating) {
       return ::testing::AssertionFailure() << "row " << i << " penetrates by " << c.depth;
     }

@@ -211,7 +211,7 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 // controller workspaces of the motions (built on first use).
 struct ThreadWorkspace {
   explicit ThreadWorkspace(const Problem& p)
-      : robot_ws(p.held->robot()), collision_ws(p.held->scene()) {}
+      : robot_ws(p.held->held()->robot()), collision_ws(p.held->held()->scene()) {}
   robot::RobotWorkspace robot_ws;
   robot::CollisionWorkspace collision_ws;
   std::unique_ptr<ControllerWorkspace> held_ws, free_ws;
@@ -236,8 +236,8 @@ struct Envelope {
   bool Contains(const Vector3d& p) const { return (p - centre).norm() <= radius; }
 };
 
-Envelope ComputeEnvelope(const ControllerModel& held) {
-  const robot::RobotModel& robot = held.robot();
+Envelope ComputeEnvelope(const control::HeldPart& arm) {
+  const robot::RobotModel& robot = arm.robot();
   robot::RobotWorkspace ws(robot);
   const std::vector<Pose> poses = ComputeLinkPoses(robot, ws, VectorXd::Zero(robot.num_joints()));
   Envelope env;
@@ -249,13 +249,14 @@ Envelope ComputeEnvelope(const ControllerModel& held) {
   points.push_back(poses[robot.tip_link_index()].translation());
   env.centre = points.front();
   for (size_t i = 1; i < points.size(); ++i) env.radius += (points[i] - points[i - 1]).norm();
-  env.radius += held.X_tip_C().translation().norm();
+  env.radius += arm.X_tip_C().translation().norm();
   return env;
 }
 
 // The smallest singular value of the scaled Jacobian of A's reference frame (docs/control.md).
 double SigmaMin(const ControllerModel& held, ThreadWorkspace& tws, const VectorXd& q) {
-  robot::ComputeJacobian(held.robot(), tws.robot_ws, q, held.X_tip_C(), &tws.J);
+  const control::HeldPart& arm = *held.held();
+  robot::ComputeJacobian(arm.robot(), tws.robot_ws, q, arm.X_tip_C(), &tws.J);
   control::Matrix6d JsJst;
   return control::ScaledJacobianSigmaMin(tws.J, held.params().arm_length, &tws.Js, &JsJst);
 }
@@ -286,6 +287,7 @@ struct ConfigOutcome {
 ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const ContactFormation& cf,
                                  const Pose& X_BA, std::uint64_t ik_seed) {
   const ControllerModel& held = *p.held;
+  const control::HeldPart& arm = *held.held();
   ConfigOutcome out;
   const Pose X_WA = held.X_WB() * X_BA;
   const contact::ContactResult contacts = contact::DetectContacts(
@@ -298,7 +300,7 @@ ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const C
   }
   std::mt19937_64 ik_rng(ik_seed);  // used by the numerical IK only
   const robot::IkResult ik =
-      robot::SolveIkForFrame(held.robot(), tws.robot_ws, X_WA, held.X_tip_A(), ik_rng);
+      robot::SolveIkForFrame(arm.robot(), tws.robot_ws, X_WA, arm.X_tip_A(), ik_rng);
   out.ik_solutions = static_cast<int>(ik.solutions.size());
   if (ik.solutions.empty()) {
     out.reason = ik.status == robot::IkStatus::kSingular        ? NodeReason::kSingular
@@ -318,8 +320,8 @@ ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const C
       continue;
     }
     if (held.params().check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(held.scene(), tws.collision_ws, q)) {
-        const std::string what = DescribeCollision(held.scene(), *hit);
+      if (auto hit = robot::FindFirstCollision(arm.scene(), tws.collision_ws, q)) {
+        const std::string what = DescribeCollision(arm.scene(), *hit);
         auto it =
             std::find_if(hits.begin(), hits.end(), [&](const auto& h) { return h.first == what; });
         if (it == hits.end()) {
@@ -610,13 +612,13 @@ std::vector<NodeResult> CheckNodesImpl(const Problem& p, const VerifyOptions& op
                                        int* restored = nullptr) {
   CheckProblem(p);
   const graph::ContactStateGraph& g = *p.graph;
-  const robot::RobotModel& robot = p.held->robot();
+  const robot::RobotModel& robot = p.held->held()->robot();
   if (options.start && g.IndexOfId(*options.start) < 0) {
     throw Error(ErrorCode::kInvalidArgument,
                 StrCat("verify: the start node ", *options.start, " is not in the graph"));
   }
   if (options.q_reference) robot.CheckJointVector(*options.q_reference, "verify: q_reference");
-  const Envelope envelope = ComputeEnvelope(*p.held);
+  const Envelope envelope = ComputeEnvelope(*p.held->held());
   std::vector<NodeResult> nodes(g.nodes.size());
   // Restored results first (the branch is chosen below, from the candidates, for all alike),
   // then the checks of the others.
@@ -863,7 +865,8 @@ VerifyResult Verify(const Problem& p, const VerifyOptions& options) {
   result.X_WB = p.held->X_WB();
   result.seed = options.seed;
   result.samples = options.samples;
-  for (const robot::JointInfo& j : p.held->robot().joints()) result.joint_names.push_back(j.name);
+  for (const robot::JointInfo& j : p.held->held()->robot().joints())
+    result.joint_names.push_back(j.name);
 
   // Nodes.
   Progress progress(options, static_cast<int>(g.nodes.size()), 0);

@@ -217,10 +217,10 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
       m.a(), m.b(), m.X_WB() * n.X_BA, m.X_WB(), {m.params().contact_tolerance, false});
   EXPECT_FALSE(c.penetrating);
   EXPECT_EQ(c.cf, n.cf);
-  robot::CollisionWorkspace cws(m.scene());
-  EXPECT_FALSE(robot::FindFirstCollision(m.scene(), cws, n.q).has_value());
-  robot::RobotWorkspace rws(m.robot());
-  EXPECT_LT((m.PoseOfA(rws, n.q).matrix() - (m.X_WB() * n.X_BA).matrix()).norm(), 1e-8);
+  robot::CollisionWorkspace cws(m.held()->scene());
+  EXPECT_FALSE(robot::FindFirstCollision(m.held()->scene(), cws, n.q).has_value());
+  robot::RobotWorkspace rws(m.held()->robot());
+  EXPECT_LT((m.held()->PoseOfA(rws, n.q).matrix() - (m.X_WB() * n.X_BA).matrix()).norm(), 1e-8);
   // The other nodes did not need samples.
   for (const NodeResult& o2 : nodes) {
     if (o2.id != 2) {
@@ -234,7 +234,7 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
 TEST(Verify, EveryStrictWitnessRunsBetweenTheChosenConfigurations) {
   const VerifyResult& r = OpenRun(ArcCheck::kStrict);
   const ControllerModel m = Held(Table().scene);
-  robot::RobotWorkspace rws(m.robot());
+  robot::RobotWorkspace rws(m.held()->robot());
   for (const ArcResult& a : r.arcs) {
     ASSERT_EQ(a.status, ArcStatus::kFeasible);
     SCOPED_TRACE(::testing::Message() << "arc " << a.from << "->" << a.to);
@@ -244,7 +244,8 @@ TEST(Verify, EveryStrictWitnessRunsBetweenTheChosenConfigurations) {
         m, testing::RowsOf(a.trajectory),
         [&](const ContactFormation& cf) { return cf == from.cf || cf == to.cf; }, 1e-4));
     EXPECT_EQ(a.trajectory.back().cf, to.cf);
-    const Pose X_end = m.PoseOfA(rws, a.trajectory.back().q), X_to = m.PoseOfA(rws, to.q);
+    const Pose X_end = m.held()->PoseOfA(rws, a.trajectory.back().q),
+               X_to = m.held()->PoseOfA(rws, to.q);
     double d = 0.0;
     for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X_end * p - X_to * p).norm());
     EXPECT_LE(d, m.params().goal_tolerance * (1 + 1e-9));

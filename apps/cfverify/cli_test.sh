@@ -160,6 +160,7 @@ expect relax_csv 0 '^step,phase,' -- head -n 1 "$tmp/a.csv"
 expect relax_reversed nonzero 'use --from 0 --to 1' -- "$bin" relax "$corner_handmade" --from 1 --to 0
 expect relax_blocked nonzero 'infeasible' -- "$bin" relax "$corner_handmade" --from 0 --to 2
 expect relax_strict 0 'feasible' -- "$bin" relax "$corner_handmade" --from 0 --to 1 --arc-check strict
+expect relax_json_end 0 '"q_end"' -- "$bin" relax "$corner_handmade" --from 0 --to 1 --json
 expect verify_arc_check_bad nonzero 'arc-check' -- "$bin" verify "$corner" -o "$tmp/v_bad" --arc-check loose
 expect verify_configurations_zero nonzero 'configurations' -- "$bin" verify "$corner" -o "$tmp/v_bad" --configurations 0
 expect demo_unwritable nonzero 'cannot create the folder' -- "$bin" demo -o /proc/cfverify-demo

@@ -276,8 +276,17 @@ void RegisterRelax(CLI::App& app, CliContext& ctx) {
         {"phase_steps", r.phase_steps},
         {"failed_phase", r.failed_phase},
         {"escapes", r.escapes},
-        {"q_from", JointsJson(nf.q)},
-        {"q_to", JointsJson(nt.q)},
+        {"arc_check", verify::ArcCheckName(options.arc_check)},
+        {"attempts", r.attempts},
+        {"start_configuration", r.start_configuration},
+        {"target_configuration", r.target_configuration},
+        // Where the motion starts, and the configuration it aims at (strict: ends at, within
+        // the goal tolerance); a relaxation ends wherever CF_j holds: its last row.
+        {"q_from", nf.feasible ? JointsJson(verify::ConfigurationQ(nf, r.start_configuration))
+                               : nlohmann::json()},
+        {"q_to", nt.feasible ? JointsJson(verify::ConfigurationQ(nt, r.target_configuration))
+                             : nlohmann::json()},
+        {"q_end", r.trajectory.empty() ? nlohmann::json() : JointsJson(r.trajectory.back().q)},
         {"rows", r.trajectory.size()},
         {"trajectory", !rargs->out.empty() && !r.trajectory.empty() ? nlohmann::json(rargs->out)
                                                                     : nlohmann::json()}};

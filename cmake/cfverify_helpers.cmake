@@ -14,19 +14,26 @@ endfunction()
 
 # cfverify_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
 # Tests find the repository's data through cfverify::RepositoryDataDir() (common/data_dir.h).
-# ONE_PROCESS: one ctest test runs every case of the executable in one process (for cases that
-# share an expensive computation), instead of one test per case.
+# GROUPS name=FILTER ...: one ctest test per group, name_<name>, running the cases its gtest
+# FILTER selects in one process (for cases that share an expensive computation), instead of one
+# test per case.
 function(cfverify_add_test name)
   if(NOT CFVERIFY_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "ONE_PROCESS" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;GROUPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} cfverify::data_dir GTest::gtest GTest::gmock
                                         GTest::gtest_main)
-  if(ARG_ONE_PROCESS)
-    add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "CFVERIFY_DATA_DIR=${CFVERIFY_DATA_DIR}")
+  if(ARG_GROUPS)
+    foreach(group ${ARG_GROUPS})
+      string(REPLACE "=" ";" parts "${group}")
+      list(GET parts 0 group_name)
+      list(GET parts 1 group_filter)
+      add_test(NAME ${name}_${group_name} COMMAND ${name} --gtest_filter=${group_filter})
+      set_tests_properties(${name}_${group_name} PROPERTIES ENVIRONMENT
+                           "CFVERIFY_DATA_DIR=${CFVERIFY_DATA_DIR}")
+    endforeach()
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
                          "CFVERIFY_DATA_DIR=${CFVERIFY_DATA_DIR}")

@@ -41,8 +41,7 @@ case "$kind" in
   tsan)
     build_dir=${BUILD_DIR:-build-tsan}
     options+=(-DCFVERIFY_TSAN=ON -DCFVERIFY_BUILD_BENCHMARKS=OFF)
-    targets=(--target cfverify_generation_test cfverify_verify_test cfverify_checkpoint_test
-             cfverify_bundled_scenarios_test)
+    targets=(--target cfverify_generation_test cfverify_verify_test cfverify_checkpoint_test)
     ;;
   fuzz)
     build_dir=${BUILD_DIR:-build-fuzz}

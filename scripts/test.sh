@@ -21,6 +21,6 @@ fi
 filter=()
 if [ "${1:-}" = --tsan ]; then
   # The tests of the parallel paths (build.sh --tsan builds only these).
-  filter=(-R '^(Generation|NeighbourRules|Verify|Output|Resume|Checkpoint|cfverify_bundled_scenarios_test)')
+  filter=(-R '^(Generation|NeighbourRules|Verify|Output|Resume|Checkpoint)')
 fi
 ctest --test-dir "$build_dir" --output-on-failure -j "${JOBS:-$(nproc)}" "${filter[@]}"

@@ -15,7 +15,8 @@ cfverify_add_test(cfverify_checkpoint_test
   DEPS cfverify::verify)
 
 # The bundled scenarios of the demo: their witness CSVs and chains, read back, replay. One
-# process, so that each scenario is verified once for all its cases.
-cfverify_add_test(cfverify_bundled_scenarios_test ONE_PROCESS
+# process per scenario, so that each is verified once for all its cases.
+cfverify_add_test(cfverify_bundled_scenarios_test
+  GROUPS "peg=BundledPeg.*:*BundledScenario.*/0" "corner=BundledCorner.*:*BundledScenario.*/1"
   SOURCES bundled_scenarios_test.cc
   DEPS cfverify::verify fcl)

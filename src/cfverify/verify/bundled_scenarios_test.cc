@@ -84,21 +84,25 @@ struct BundledRun {
   }
 };
 
+// A bundled scenario verified in `mode` (default: the scenario's), computed once per (scenario,
+// mode) and process.
 const BundledRun& RunBundled(const std::string& name, std::optional<Mode> mode = std::nullopt) {
-  static std::map<std::pair<std::string, int>, std::unique_ptr<BundledRun>> runs;
-  auto& run = runs[{name, mode ? static_cast<int>(*mode) : -1}];
+  static std::map<std::pair<std::string, Mode>, std::unique_ptr<BundledRun>> runs;
+  std::ostringstream log;
+  LoadedScenario l =
+      LoadScenarioForVerification(RepositoryDataDir() / "scenarios" / (name + ".yaml"), log);
+  VerifyOptions options = VerifyOptionsOf(l.scenario.verify);
+  if (mode) options.mode = *mode;
+  options.threads = 2;
+  auto& run = runs[{name, options.mode}];
   if (!run) {
     run = std::make_unique<BundledRun>();
-    std::ostringstream log;
-    run->l = LoadScenarioForVerification(RepositoryDataDir() / "scenarios" / (name + ".yaml"), log);
-    VerifyOptions options = VerifyOptionsOf(run->l.scenario.verify);
-    if (mode) options.mode = *mode;
-    options.threads = 2;
+    run->l = std::move(l);
     run->r = Verify(run->l.problem(), options);
     std::printf("[ %s ] %s", name.c_str(), Summary(run->r).c_str());
-    // One folder per process: ctest runs the cases of this file in parallel processes.
+    // One folder per process: ctest runs the scenarios in parallel processes.
     run->out = fs::temp_directory_path() /
-               ("cfverify_bundled_" + name + (mode ? std::string(ModeName(*mode)) : "") + "_" +
+               ("cfverify_bundled_" + name + "_" + std::string(ModeName(options.mode)) + "_" +
                 std::to_string(::getpid()));
     fs::remove_all(run->out);
     WriteResultDirectory(run->out, run->l.graph, run->r);

@@ -5,7 +5,7 @@ cfverify_add_library(control
   PUBLIC_DEPS cfverify::contact cfverify::robot cfverify::geometry cfverify::common)
 
 cfverify_add_test(cfverify_control_test
-  SOURCES springs_test.cc controller_test.cc relaxation_test.cc
+  SOURCES springs_test.cc controller_test.cc relaxation_test.cc free_path_test.cc
   DEPS cfverify::control)
 
 # Proves that a controller step allocates no memory, by counting every malloc of the process

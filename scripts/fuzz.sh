@@ -43,7 +43,7 @@ for t in "${available[@]}"; do
     mesh) seed_mesh ;;
     urdf) cp data/robots/*/*.urdf "$corpus_root/$t/" ;;
     scenario) cp data/scenarios/*.yaml data/scenarios/test/*.yaml "$corpus_root/$t/" ;;
-    graph) cp data/scenarios/*.json data/graphs/test/*.json "$corpus_root/$t/" ;;
+    graph) cp data/scenarios/test/*.json data/graphs/test/*.json "$corpus_root/$t/" ;;
   esac
   cp fuzz/regressions/"$t"/* "$corpus_root/$t/" 2>/dev/null || true
   rm -f "$corpus_root/$t/README"*

@@ -838,6 +838,11 @@ std::vector<GoalPoint> GoalEcPoints(const ControllerModel& m, const Pose& X_WA_g
   return points;
 }
 
+double DisplacementBound(const ControllerModel& m, const Pose& X_C_1, const Pose& X_C_2) {
+  const double angle = Eigen::AngleAxisd(X_C_1.linear().transpose() * X_C_2.linear()).angle();
+  return (X_C_1.translation() - X_C_2.translation()).norm() + angle * m.max_radius();
+}
+
 std::vector<GoalPoint> PoseGoalPoints(const ControllerModel& m, const Pose& X_WA_goal) {
   std::vector<GoalPoint> points;
   const Pose X_BA = m.X_WB().inverse() * X_WA_goal;

@@ -333,6 +333,10 @@ double ScaledJacobianSigmaMin(const robot::Jacobian6Xd& J, double arm_length,
 std::vector<GoalPoint> GoalEcPoints(const ControllerModel& model, const Pose& X_WA_goal,
                                     contact::ContactFormation* cf_at_goal = nullptr);
 
+// A bound of the largest displacement of a point of A between two poses of its reference frame
+// C (in one frame): C's displacement plus the rotation angle times A's radius.
+double DisplacementBound(const ControllerModel& model, const Pose& X_C_1, const Pose& X_C_2);
+
 // The corners of A's bounding box at X_WA_goal: a goal that fixes A's whole pose.
 std::vector<GoalPoint> PoseGoalPoints(const ControllerModel& model, const Pose& X_WA_goal);
 

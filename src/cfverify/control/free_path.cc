@@ -16,13 +16,6 @@ using Eigen::VectorXd;
 
 namespace {
 
-// A bound of the largest displacement of a point of A between two poses of its reference
-// frame C: the displacement of C plus the rotation angle times A's radius.
-double Displacement(const ControllerModel& m, const Pose& X_WC_1, const Pose& X_WC_2) {
-  const double angle = Eigen::AngleAxisd(X_WC_1.linear().transpose() * X_WC_2.linear()).angle();
-  return (X_WC_1.translation() - X_WC_2.translation()).norm() + angle * m.max_radius();
-}
-
 // The pose a fraction f of the way from X_1 to X_2 (C on the segment, the rotation by slerp).
 Pose Interpolate(const Pose& X_1, const Pose& X_2, double f) {
   const Eigen::Quaterniond q1(X_1.linear()), q2(X_2.linear());
@@ -124,7 +117,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
     const Pose X_WC_goal = X_WA_goal * X_AC;
     while (true) {
       const Pose X_WC = arm.PoseOfA(*ws.robot_ws, q) * X_AC;
-      const double remaining = Displacement(m, X_WC, X_WC_goal);
+      const double remaining = DisplacementBound(m, X_WC, X_WC_goal);
       if (remaining <= 1e-3 * P.contact_tolerance) break;
       if (res.steps >= max_steps) {
         res.status = MotionStatus::kStepBudget;
@@ -141,7 +134,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
         next = SolveNear(m, ws, q, Interpolate(X_WC, X_WC_goal, f));
         if (next && (*next - q).lpNorm<Eigen::Infinity>() <= kMaxJointStep) {
           const Pose X_WC_next = arm.PoseOfA(*ws.robot_ws, *next) * X_AC;
-          if (Displacement(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;
+          if (DisplacementBound(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;
         }
         bound *= 0.5;
         if (bound < 1e-6 * m.max_step()) {

@@ -160,9 +160,8 @@ ArcIndex IndexArcs(const graph::ContactStateGraph& g) {
 }
 
 double ConfigDistance(const ControllerModel& m, const Pose& X_BA_1, const Pose& X_BA_2) {
-  const Vector3d c1 = X_BA_1 * m.p_AC(), c2 = X_BA_2 * m.p_AC();
-  const double angle = Eigen::AngleAxisd(X_BA_1.linear().transpose() * X_BA_2.linear()).angle();
-  return (c1 - c2).norm() + angle * m.max_radius();
+  const Eigen::Translation3d X_AC(m.p_AC());
+  return control::DisplacementBound(m, X_BA_1 * X_AC, X_BA_2 * X_AC);
 }
 
 double Diagonal(const ControllerModel& m) { return (m.anchors_A()[7] - m.anchors_A()[0]).norm(); }

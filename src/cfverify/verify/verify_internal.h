@@ -19,8 +19,8 @@ struct ArcIndex {
 // Throws Error(kInvalidGraph) for an arc that names a node not in the graph.
 ArcIndex IndexArcs(const graph::ContactStateGraph& g);
 
-// How far apart two configurations of A are: the reference point's displacement plus the
-// rotation angle times A's radius (a bound of the largest displacement of a point of A).
+// How far apart two configurations of A (X_BA) are: control::DisplacementBound of their
+// reference frames.
 double ConfigDistance(const control::ControllerModel& m, const Pose& X_BA_1, const Pose& X_BA_2);
 
 // B's highest point along the base frame's z axis, and how far to lift A above it

@@ -65,6 +65,7 @@ find_package(urdfdom REQUIRED)
 find_package(fcl REQUIRED)
 find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
+include(cmake/cfverify_ompl.cmake)
 
 # Data shipped with the repository (meshes, robots), used by tests, benchmarks and the demo.
 set(CFVERIFY_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -86,6 +87,7 @@ add_subdirectory(src/cfverify/io)
 add_subdirectory(src/cfverify/graph)
 add_subdirectory(src/cfverify/scenario)
 add_subdirectory(src/cfverify/verify)
+add_subdirectory(src/cfverify/plan)
 add_subdirectory(src/cfverify/viewer)
 add_subdirectory(apps/cfverify)
 add_subdirectory(fuzz)
@@ -113,7 +115,7 @@ configure_package_config_file(cmake/cfverifyConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/cfverifyConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/cfverifyConfig.cmake
-              ${PROJECT_BINARY_DIR}/cfverifyConfigVersion.cmake
+              ${PROJECT_BINARY_DIR}/cfverifyConfigVersion.cmake cmake/cfverify_ompl.cmake
         DESTINATION ${cfverify_cmake_dir})
 
 # A consumer project built against a fresh install (examples/consumer). Not in the sanitizer

@@ -25,3 +25,7 @@ target_link_libraries(bench_verify PRIVATE cfverify::data_dir)
 add_executable(bench_graph bench_graph.cc)
 target_link_libraries(bench_graph PRIVATE cfverify::generation cfverify::control benchmark::benchmark)
 target_link_libraries(bench_graph PRIVATE cfverify::data_dir)
+
+add_executable(bench_plan bench_plan.cc)
+target_link_libraries(bench_plan PRIVATE cfverify::plan cfverify::verify benchmark::benchmark)
+target_link_libraries(bench_plan PRIVATE cfverify::data_dir)

@@ -17,6 +17,8 @@ packages=(
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libfcl-dev libccd-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libyaml-cpp-dev libassimp-dev
+  # motion planning of the approach (OMPL), and the Boost libraries its CMake package links
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # assimp's CMake config links libz.so, which libassimp-dev does not pull in
   zlib1g-dev
   # drawing graphs

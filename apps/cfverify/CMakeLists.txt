@@ -1,7 +1,7 @@
 add_executable(cfverify main.cc part_spec.cc cmd_mesh.cc cmd_contacts.cc cmd_demo.cc cmd_robot.cc
-                        cmd_graph.cc cmd_generate.cc cmd_verify.cc
+                        cmd_graph.cc cmd_generate.cc cmd_verify.cc cmd_plan.cc
                         viewer_output.cc)
-target_link_libraries(cfverify PRIVATE cfverify::viewer cfverify::verify cfverify::generation cfverify::graph cfverify::scenario
+target_link_libraries(cfverify PRIVATE cfverify::viewer cfverify::plan cfverify::verify cfverify::generation cfverify::graph cfverify::scenario
                                        cfverify::control cfverify::robot cfverify::contact cfverify::io cfverify::geometry cfverify::common
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(cfverify PRIVATE cfverify::data_dir)

@@ -32,5 +32,6 @@ void RegisterRobotCommands(CLI::App& app, CliContext& ctx);
 void RegisterGraphCommand(CLI::App& app, CliContext& ctx);     // graph
 void RegisterGenerateCommand(CLI::App& app, CliContext& ctx);  // generate
 void RegisterVerifyCommands(CLI::App& app, CliContext& ctx);   // verify, relax
+void RegisterPlanCommand(CLI::App& app, CliContext& ctx);      // plan
 
 }  // namespace cfverify::cli

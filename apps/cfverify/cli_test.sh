@@ -165,6 +165,26 @@ expect verify_arc_check_bad nonzero 'arc-check' -- "$bin" verify "$corner" -o "$
 expect verify_configurations_zero nonzero 'configurations' -- "$bin" verify "$corner" -o "$tmp/v_bad" --configurations 0
 expect demo_unwritable nonzero 'cannot create the folder' -- "$bin" demo -o /proc/cfverify-demo
 
+# ---- plan: the assembly plan of the bundled peg (docs/plan.md) ----
+pegs=$data/scenarios/peg_in_hole.yaml
+expect plan_peg 0 '"format": "cfverify.plan/1"' -- "$bin" plan "$pegs" -o "$tmp/plan" --json
+expect plan_files 0 '^ok$' -- bash -c "test -s '$tmp/plan/trajectory.csv' && test -s '$tmp/plan/joint_trajectory.yaml' && echo ok"
+expect plan_csv_header 0 '^time,segment,q_' -- head -n 1 "$tmp/plan/trajectory.csv"
+expect plan_ros_layout 0 'time_from_start: \{sec: [0-9]+, nanosec: [0-9]+\}' -- \
+  tail -n 1 "$tmp/plan/joint_trajectory.yaml"
+expect plan_goal_by_cf 0 '\(goal \{face-face\(f4,f7\) face-face\(f5,f8\)\}, configuration 0\)' -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_cf" --goal '{face-face(f5,f8) face-face(f4,f7)}'
+expect plan_goal_unknown nonzero 'plan.goal \(--goal\): the graph has no state 999' -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal 999
+expect plan_goal_unknown_code 0 '^8$' -- bash -c "'$bin' plan '$pegs' -o '$tmp/plan_bad' --goal 999 >/dev/null 2>&1; echo \$?"
+expect plan_goal_bad_cf nonzero "--goal: expected a state id or a CF: .*'corner' is not a principal contact type" -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal '{corner(f1,f2)}'
+expect plan_home_collision nonzero 'plan.home \(--home\): the home posture is not clear: ' -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_bad" --home '1.0 1.9 1.9 0 1.0 0'
+expect plan_home_collision_json nonzero '"code": *"no_plan"' -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_bad" --home '1.0 1.9 1.9 0 1.0 0' --json
+expect plan_failure_writes_nothing 0 '^none$' -- bash -c "ls '$tmp/plan_bad' 2>/dev/null | grep -c . | sed 's/^0$/none/'"
+
 # ---- graph: the contact state graph file (docs/graph.md) ----
 graphs=$data/graphs/test
 cube=box:0.1,0.1,0.1

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   cli::RegisterGraphCommand(app, ctx);
   cli::RegisterGenerateCommand(app, ctx);
   cli::RegisterVerifyCommands(app, ctx);
+  cli::RegisterPlanCommand(app, ctx);
 
   // --json is known before parsing, so that even usage errors come out as JSON.
   bool json = false;

@@ -25,3 +25,13 @@ graph:
       - {position: [0.00035359955, 0.00035359955, 0.03], quaternion_wxyz: [1, 0, 0, 0]}
       - {position: [0.025, 0, 0.075], quaternion_wxyz: [1, 0, 0, 0]}
 verify: {samples: 5, seed: 1, mode: traversal}
+# cfverify plan (docs/plan.md): from a home posture beside the table to the peg deep in the hole
+# (its bottom 5 mm above the table), its face f5 flat against the hole's wall f8: the first seed.
+plan:
+  home: [1.0, 0.3, 1.2, 0, 1.0, 0]
+  goal: '{face-face(f5,f8)}'
+  max_acceleration: 2.0            # rad/s^2, every joint (the URDF gives 1 rad/s velocities)
+  velocity_scaling: 0.5
+  acceleration_scaling: 0.5
+  compliant_speed: 0.01            # m/s
+  clearance: 0.01                  # m

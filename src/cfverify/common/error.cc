@@ -26,6 +26,8 @@ std::string_view ErrorCodeName(ErrorCode code) {
       return "limit_exceeded";
     case ErrorCode::kIoError:
       return "io_error";
+    case ErrorCode::kNoPlan:
+      return "no_plan";
     case ErrorCode::kInternal:
       return "internal";
   }
@@ -56,6 +58,8 @@ int ErrorExitCode(ErrorCode code) {
       return 10;
     case ErrorCode::kIoError:
       return 7;
+    case ErrorCode::kNoPlan:
+      return 11;
     case ErrorCode::kInternal:
       return 70;
   }

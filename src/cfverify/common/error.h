@@ -19,6 +19,7 @@ enum class ErrorCode {
   kInvalidGraph,     // a graph file whose nodes, CFs or arcs are inconsistent
   kLimitExceeded,    // an input larger than a size limit (docs/reliability.md, "Limits")
   kIoError,          // an output could not be written
+  kNoPlan,           // no plan to the goal: unreachable goal, home in collision, no approach
   kInternal,         // a broken invariant of cfverify itself: please report it
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <charconv>
 #include <sstream>
 #include <string>
 
@@ -26,6 +27,13 @@ std::string FormatVector(const Eigen::MatrixBase<Derived>& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
   out << ")";
   return out.str();
+}
+
+// Appends v in its shortest round-trip form ("0.1", "1e-05"), for CSV and journal files.
+inline void AppendShortest(std::string& out, double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
 }
 
 }  // namespace cfverify

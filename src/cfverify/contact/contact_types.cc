@@ -111,6 +111,56 @@ std::string ContactFormation::ToString() const {
   return out + "}";
 }
 
+ContactFormation ParseContactFormation(std::string_view text) {
+  const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == ','; };
+  const auto trim = [&](std::string_view t) {
+    while (!t.empty() && is_space(t.front())) t.remove_prefix(1);
+    while (!t.empty() && is_space(t.back())) t.remove_suffix(1);
+    return t;
+  };
+  std::string_view rest = trim(text);
+  if (!rest.empty() && rest.front() == '{') {
+    if (rest.back() != '}') {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("contact formation '", text, "': a '{' without its closing '}'"));
+    }
+    rest = trim(rest.substr(1, rest.size() - 2));
+  }
+  ContactFormation cf;
+  // Each PC reads TYPE(A_ELEMENT,B_ELEMENT).
+  while (!rest.empty()) {
+    const size_t open = rest.find('(');
+    const size_t close = rest.find(')');
+    if (open == std::string_view::npos || close == std::string_view::npos || close < open) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("contact formation '", text, "': '", rest,
+                         "' is not a principal contact TYPE(A_ELEMENT,B_ELEMENT)"));
+    }
+    const std::string_view pc_text = rest.substr(0, close + 1);
+    const std::string_view inside = rest.substr(open + 1, close - open - 1);
+    const size_t comma = inside.find(',');
+    if (comma == std::string_view::npos) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("contact formation '", text, "': '", pc_text,
+                         "' needs two elements, A's and B's, separated by a comma"));
+    }
+    PrincipalContact pc;
+    pc.type = ParsePcType(trim(rest.substr(0, open)));
+    pc.a = ParseElementRef(trim(inside.substr(0, comma)));
+    pc.b = ParseElementRef(trim(inside.substr(comma + 1)));
+    const bool parallel = pc.type == PcType::kEdgeEdgeParallel;
+    if (PcTypeOf(pc.a.kind, pc.b.kind, parallel) != pc.type) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("contact formation '", text, "': '", pc_text, "': a ", PcTypeName(pc.type),
+                         " contact cannot join ", pc.a.Name(), " and ", pc.b.Name()));
+    }
+    cf.pcs.push_back(pc);
+    rest = trim(rest.substr(close + 1));
+  }
+  cf.Canonicalize();
+  return cf;
+}
+
 std::string_view EcTypeName(EcType type) {
   switch (type) {
     case EcType::kVertexFace:

@@ -73,6 +73,12 @@ struct ContactFormation {
   friend bool operator==(const ContactFormation&, const ContactFormation&) = default;
 };
 
+// Parses a CF as ToString writes it: "{face-face(f3,f0) edge-face(e2,f5)}" (the braces may be
+// left out; "{}" or "" is no contact), A's element first in each PC. Returns it canonical.
+// Throws Error(kInvalidArgument) naming the PC that is malformed, has an unknown type, or whose
+// type does not fit its elements' kinds (face-face needs two faces).
+ContactFormation ParseContactFormation(std::string_view text);
+
 // Type of an elementary contact (paper, Fig. 3).
 enum class EcType : std::uint8_t { kVertexFace, kFaceVertex, kEdgeEdge };
 std::string_view EcTypeName(EcType type);

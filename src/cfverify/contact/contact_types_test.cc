@@ -1,5 +1,8 @@
 #include "cfverify/contact/contact_types.h"
 
+#include <string>
+#include <string_view>
+
 #include <gtest/gtest.h>
 
 #include "cfverify/common/error.h"
@@ -48,6 +51,42 @@ TEST(ContactFormation, CanonicalFormIsOrderIndependent) {
   b.Canonicalize();
   EXPECT_EQ(a, b);
   EXPECT_EQ(a.ToString(), "{edge-face(e2,f5) face-face(f3,f0)}");
+}
+
+TEST(ContactFormation, ParsesWhatToStringWrites) {
+  ContactFormation cf;
+  cf.pcs = {{PcType::kFaceFace, {ElementKind::kFace, 3}, {ElementKind::kFace, 0}},
+            {PcType::kEdgeEdgeParallel, {ElementKind::kEdge, 2}, {ElementKind::kEdge, 5}},
+            {PcType::kVertexFace, {ElementKind::kVertex, 7}, {ElementKind::kFace, 1}}};
+  cf.Canonicalize();
+  EXPECT_EQ(ParseContactFormation(cf.ToString()), cf);
+  // Without braces, other spacing and order: the same canonical CF.
+  EXPECT_EQ(ParseContactFormation(" vertex-face(v7, f1)  face-face(f3,f0) "
+                                  "edge-edge-parallel(e2,e5)"),
+            cf);
+  EXPECT_TRUE(ParseContactFormation("{}").empty());
+  EXPECT_TRUE(ParseContactFormation("").empty());
+}
+
+TEST(ContactFormation, ParseNamesTheBadContact) {
+  const auto message = [](std::string_view text) {
+    try {
+      ParseContactFormation(text);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidArgument);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("{face-face(f1,f2)").find("without its closing"), std::string::npos);
+  EXPECT_NE(message("{face-face(f1 f2)}").find("'face-face(f1 f2)' needs two elements"),
+            std::string::npos);
+  EXPECT_NE(message("{face-face(f1,f2) edge-face}").find("'edge-face' is not a principal"),
+            std::string::npos);
+  EXPECT_NE(message("{face-edge(f1,f2)}").find("a face-edge contact cannot join f1 and f2"),
+            std::string::npos);
+  EXPECT_NE(message("{corner(f1,f2)}").find("'corner' is not a principal contact type"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -128,9 +128,11 @@ struct CollisionWorkspace::Impl {
     }
   }
 
-  bool AabbOverlap(int a, int b) const {
-    return (aabb_min[a].array() <= aabb_max[b].array()).all() &&
-           (aabb_min[b].array() <= aabb_max[a].array()).all();
+  // Whether the world AABBs of shapes a and b overlap once one is grown by `margin` (>= 0): if
+  // not, the shapes are more than `margin` apart along some axis.
+  bool AabbOverlap(int a, int b, double margin = 0.0) const {
+    return (aabb_min[a].array() - margin <= aabb_max[b].array()).all() &&
+           (aabb_min[b].array() - margin <= aabb_max[a].array()).all();
   }
 
   bool Collide(int a, int b) {
@@ -140,6 +142,15 @@ struct CollisionWorkspace::Impl {
     fcl::collide(shapes[a].geometry.get(), X_base_shape[a], shapes[b].geometry.get(),
                  X_base_shape[b], collision_request, collision_result);
     return collision_result.isCollision();
+  }
+
+  // FCL's distance between shapes a and b, nearest points in distance_result. <= 0 when they
+  // collide: FCL's value is then implementation defined (often -1).
+  double Distance(int a, int b) {
+    const auto& shapes = scene.impl().shapes;
+    distance_result.clear();
+    return fcl::distance(shapes[a].geometry.get(), X_base_shape[a], shapes[b].geometry.get(),
+                         X_base_shape[b], distance_request, distance_result);
   }
 
   BodyPair MakePair(int body_pair) const {
@@ -460,6 +471,40 @@ std::vector<BodyPair> FindAllCollisions(const CollisionScene& scene, CollisionWo
   return pairs;
 }
 
+std::optional<PairWithin> FindFirstWithin(const CollisionScene& scene, CollisionWorkspace& ws,
+                                          const Eigen::VectorXd& q, double margin, unsigned kinds) {
+  if (!(margin >= 0.0)) {
+    throw Error(ErrorCode::kInvalidArgument,
+                StrCat("FindFirstWithin: the margin must be a number >= 0, got ", margin));
+  }
+  if (margin == 0.0) {  // touching is not "closer than 0": the collision query answers
+    const std::optional<BodyPair> pair = FindFirstCollision(scene, ws, q, kinds);
+    if (!pair) return std::nullopt;
+    return PairWithin{*pair, 0.0};
+  }
+  CheckWorkspace(scene, ws);
+  CollisionWorkspace::Impl& w = ws.impl();
+  w.Update(q);
+  // Shape pairs come grouped by body pair in checked_pairs() order: the first shape pair within
+  // the margin names the body pair; its remaining shape pairs may only bring it closer.
+  std::optional<PairWithin> found;
+  int found_body_pair = -1;
+  for (const auto& pair : scene.impl().shape_pairs) {
+    if (found && pair.body_pair != found_body_pair) break;
+    if (!(pair.kind & kinds) || !w.AabbOverlap(pair.a, pair.b, margin)) continue;
+    const double d = std::max(0.0, w.Distance(pair.a, pair.b));  // 0 when colliding
+    if (!(d < margin)) continue;
+    if (!found) {
+      found = PairWithin{w.MakePair(pair.body_pair), d};
+      found_body_pair = pair.body_pair;
+    } else {
+      found->distance = std::min(found->distance, d);
+    }
+    if (found->distance == 0.0) break;
+  }
+  return found;
+}
+
 DistanceReport ComputeMinimumDistance(const CollisionScene& scene, CollisionWorkspace& ws,
                                       const Eigen::VectorXd& q, unsigned kinds) {
   CheckWorkspace(scene, ws);
@@ -467,14 +512,10 @@ DistanceReport ComputeMinimumDistance(const CollisionScene& scene, CollisionWork
   w.Update(q);
   DistanceReport report;
   report.distance = std::numeric_limits<double>::infinity();
-  const auto& shapes = scene.impl().shapes;
   for (const auto& pair : scene.impl().shape_pairs) {
     if (!(pair.kind & kinds)) continue;
-    w.distance_result.clear();
-    const double d = fcl::distance(shapes[pair.a].geometry.get(), w.X_base_shape[pair.a],
-                                   shapes[pair.b].geometry.get(), w.X_base_shape[pair.b],
-                                   w.distance_request, w.distance_result);
-    if (d <= 0.0) {  // in collision: FCL's value is implementation defined (often -1)
+    const double d = w.Distance(pair.a, pair.b);
+    if (d <= 0.0) {  // in collision
       report.distance = 0.0;
       report.pair = w.MakePair(pair.body_pair);
       report.p_base_first = report.p_base_second = Vector3d::Constant(std::nan(""));

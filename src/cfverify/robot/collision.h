@@ -143,6 +143,21 @@ std::optional<BodyPair> FindFirstCollision(const CollisionScene& scene, Collisio
 std::vector<BodyPair> FindAllCollisions(const CollisionScene& scene, CollisionWorkspace& ws,
                                         const Eigen::VectorXd& q, unsigned kinds = kAllPairs);
 
+// A checked pair closer than a margin.
+struct PairWithin {
+  BodyPair pair;
+  double distance = 0.0;  // m; 0 when the pair collides
+};
+
+// The first checked pair of the given kinds (in checked_pairs() order) closer than `margin` (m,
+// >= 0; a colliding pair counts, at distance 0), or nullopt when every pair is at least `margin`
+// apart. Only pairs whose world AABBs, grown by the margin, overlap are measured (FCL distance),
+// so it costs little more than FindFirstCollision when little is near. margin 0 answers as
+// FindFirstCollision does.
+std::optional<PairWithin> FindFirstWithin(const CollisionScene& scene, CollisionWorkspace& ws,
+                                          const Eigen::VectorXd& q, double margin,
+                                          unsigned kinds = kAllPairs);
+
 struct DistanceReport {
   // Smallest distance between two checked bodies (m); 0 when some pair collides (no
   // penetration depth is computed). +inf when nothing is checked.

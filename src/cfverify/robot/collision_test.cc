@@ -425,6 +425,166 @@ TEST(Collision, ThreadsWithOwnWorkspacesAgree) {
   EXPECT_GT(std::count(expected.begin(), expected.end(), 0), 10);
 }
 
+// --- Pairs within a margin -----------------------------------------------------------------
+
+// Kuka 361 at q = 0 with two obstacles at gaps derived by hand: a 0.2 m box centred at
+// (1, 0, 0.25) is 0.55 m from the pedestal (base_link, radius 0.35) and 0.667 m from the column;
+// a ball of radius 0.1 centred 0.15 m above the flange (z 2.265) is 0.05 m from the flange disk
+// (link_6, top face at z 2.265), 0.095 m from the wrist sphere (link_5, radius 0.075 about
+// z 2.145), 0.315 m from the forearm tube (link_4, up to z 2.0) and 0.54 m from link_3's tube
+// (up to z 1.775).
+CollisionSceneSpec BoxAndBall() {
+  CollisionSceneSpec spec;
+  spec.environment.push_back(
+      {"box", ObjectShape::Box(Vector3d::Constant(0.2)), At(Vector3d(1.0, 0, 0.25))});
+  spec.environment.push_back(
+      {"ball", ObjectShape::Sphere(0.1), At(Vector3d(0, 0, 2.265 + 0.05 + 0.1))});
+  return spec;
+}
+
+void ExpectWithin(const std::optional<PairWithin>& found, std::string_view first,
+                  std::string_view second, double distance, double tolerance = 1e-6) {
+  ASSERT_TRUE(found.has_value()) << "expected (" << first << ", " << second << ")";
+  EXPECT_EQ(found->pair.first_name, first);
+  EXPECT_EQ(found->pair.second_name, second);
+  EXPECT_NEAR(found->distance, distance, tolerance);
+}
+
+TEST(CollisionWithin, GapsByHandJustBelowAndAbove) {
+  CollisionScene scene(Kuka361(), BoxAndBall());
+  CollisionWorkspace ws(scene);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 0.049, kEnvironmentPairs), std::nullopt);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.051, kEnvironmentPairs), "link_6", "ball", 0.05);
+  // Within 0.2 m: link_5 (0.095) comes before link_6 (0.05) in checked_pairs() order.
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.2, kEnvironmentPairs), "link_5", "ball", 0.095);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 0.094, kEnvironmentPairs)->pair.first_name, "link_6");
+  // Within 0.56 m the pedestal and the box (0.55) come first of all.
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.56, kEnvironmentPairs), "base_link", "box", 0.55);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.32, kEnvironmentPairs), "link_4", "ball", 0.315);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.31, kEnvironmentPairs), "link_5", "ball", 0.095);
+}
+
+TEST(CollisionWithin, CollidingPairIsAtDistanceZero) {
+  // The slab through the upper arm (Kuka361UpperArmThroughATable), 0.06 m above the shoulder
+  // housing (link_1, up to z 1.18), which comes first in checked_pairs() order.
+  CollisionSceneSpec spec;
+  spec.environment.push_back(
+      {"table", ObjectShape::Box(Vector3d(0.4, 0.4, 0.1)), At(Vector3d(0, 0, 1.29))});
+  CollisionScene scene(Kuka361(), spec);
+  CollisionWorkspace ws(scene);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  // (FCL's GJK is 2.5e-5 m off on the housing's curved side.)
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.07), "link_1", "table", 0.06, 1e-4);
+  for (const double margin : {0.0, 1e-4, 0.01, 0.05}) {
+    SCOPED_TRACE(margin);
+    const auto found = FindFirstWithin(scene, ws, q, margin);
+    ASSERT_TRUE(found.has_value());
+    EXPECT_EQ(found->pair.first_name, "link_2");
+    EXPECT_EQ(found->pair.second_name, "table");
+    EXPECT_EQ(found->distance, 0.0);
+  }
+}
+
+TEST(CollisionWithin, KindsFilter) {
+  // At q = 0: link_3 is 0.21 m from link_1 (SelfPairsCountByDefault). A 0.3 m bar held on the
+  // flange (z 2.265..2.565) is 0.045 m from the wrist sphere (top at z 2.22) and 0.03 m from a
+  // post whose bottom is at z 2.595; the post is 0.33 m from the flange disk. (A box: FCL's
+  // default GJK solver, libccd, puts a cylinder post 0.349 m from the flange disk.)
+  CollisionSceneSpec spec = HeldBar(At(Vector3d(0, 0, 0.15)));
+  spec.environment.push_back(
+      {"post", ObjectShape::Box(Vector3d(0.1, 0.1, 0.2)), At(Vector3d(0, 0, 2.565 + 0.03 + 0.1))});
+  spec.held->check_against = {"post"};
+  CollisionScene scene(Kuka361(), spec);
+  CollisionWorkspace ws(scene);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.04, kHeldPairs), "A", "post", 0.03);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.04), "A", "post", 0.03);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 0.04, kEnvironmentPairs | kSelfPairs), std::nullopt);
+  // Links against A come before A against the objects.
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.05, kHeldPairs), "link_5", "A", 0.045);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.3, kSelfPairs), "link_3", "link_1", 0.21);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 0.2, kSelfPairs), std::nullopt);
+  ExpectWithin(FindFirstWithin(scene, ws, q, 0.34, kEnvironmentPairs), "link_6", "post", 0.33);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 0.32, kEnvironmentPairs), std::nullopt);
+  EXPECT_EQ(FindFirstWithin(scene, ws, q, 1.0, 0u), std::nullopt);  // no kind: nothing checked
+}
+
+// Kuka 361 with a crate in front of it and a bar in its hand, checked against the crate: random
+// postures collide, come close or stay clear.
+CollisionSceneSpec CrateAndBar() {
+  CollisionSceneSpec spec = HeldBar(At(Vector3d(0, 0, 0.15)));
+  spec.environment.push_back(
+      {"crate", ObjectShape::Box(Vector3d(0.6, 0.6, 0.5)), At(Vector3d(0.0, 1.0, 0.8))});
+  spec.held->check_against = {"crate"};
+  return spec;
+}
+
+TEST(CollisionWithin, MarginZeroAnswersAsFindFirstCollision) {
+  CollisionScene scene(Kuka361(), CrateAndBar());
+  CollisionWorkspace ws(scene);
+  std::mt19937_64 rng(2024);
+  int colliding = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::VectorXd q = testing::RandomJointVector(Kuka361(), rng);
+    for (const unsigned kinds : {unsigned{kAllPairs}, unsigned{kEnvironmentPairs | kHeldPairs}}) {
+      const auto collision = FindFirstCollision(scene, ws, q, kinds);
+      const auto within = FindFirstWithin(scene, ws, q, 0.0, kinds);
+      ASSERT_EQ(collision.has_value(), within.has_value()) << q.transpose();
+      if (!collision) continue;
+      ++colliding;
+      EXPECT_EQ(collision->first, within->pair.first);
+      EXPECT_EQ(collision->second, within->pair.second);
+      EXPECT_EQ(within->distance, 0.0);
+    }
+  }
+  EXPECT_GT(colliding, 40);
+  EXPECT_LT(colliding, 760);
+}
+
+TEST(CollisionWithin, AgreesWithMinimumDistanceOnRandomPostures) {
+  // FindFirstWithin(m) finds a pair iff the minimum distance is < m; the pair it names is closer
+  // than m and no closer than the minimum. Postures within 1e-6 of a margin are skipped (ties).
+  CollisionScene scene(Kuka361(), CrateAndBar());
+  CollisionWorkspace ws(scene);
+  std::mt19937_64 rng(99);
+  int found_count = 0, clear_count = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::VectorXd q = testing::RandomJointVector(Kuka361(), rng);
+    for (const unsigned kinds : {unsigned{kAllPairs}, unsigned{kEnvironmentPairs | kHeldPairs}}) {
+      const double d = ComputeMinimumDistance(scene, ws, q, kinds).distance;
+      for (const double m : {0.02, 0.1, 0.3}) {
+        if (std::abs(d - m) < 1e-6) continue;
+        const auto found = FindFirstWithin(scene, ws, q, m, kinds);
+        ASSERT_EQ(found.has_value(), d < m) << "d " << d << " m " << m << " q " << q.transpose();
+        if (!found) {
+          ++clear_count;
+          continue;
+        }
+        ++found_count;
+        EXPECT_LT(found->distance, m);
+        EXPECT_GE(found->distance, d - 1e-9);
+      }
+    }
+  }
+  EXPECT_GT(found_count, 100);
+  EXPECT_GT(clear_count, 100);
+}
+
+TEST(CollisionWithin, MarginMustBeANumberAtLeastZero) {
+  CollisionScene scene(Kuka361(), {});
+  CollisionWorkspace ws(scene);
+  for (const double margin : {-0.01, std::nan("")}) {
+    try {
+      FindFirstWithin(scene, ws, Eigen::VectorXd::Zero(6), margin);
+      ADD_FAILURE() << "expected an error for margin " << margin;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidArgument);
+      EXPECT_THAT(e.what(), HasSubstr("margin"));
+    }
+  }
+}
+
 // --- Bad input --------------------------------------------------------------------------------
 
 template <typename F>

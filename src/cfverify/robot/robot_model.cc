@@ -327,6 +327,10 @@ class ModelBuilder {
                   StrCat(where, ": axis ", FormatVector(axis), " is not a direction"));
     }
     info.axis_J = axis.normalized();
+    // The velocity limit (0 when the URDF gives none, or a value that is not > 0 and finite).
+    if (joint.limits && std::isfinite(joint.limits->velocity) && joint.limits->velocity > 0.0) {
+      info.max_velocity = joint.limits->velocity;
+    }
     if (info.type == JointType::kContinuous) {
       info.lower = -kInf;
       info.upper = kInf;

@@ -39,8 +39,9 @@ std::string_view JointTypeName(JointType type);
 struct JointInfo {
   std::string name;
   JointType type = JointType::kRevolute;
-  double lower = 0.0;                                 // rad or m; -inf for continuous joints
-  double upper = 0.0;                                 // rad or m; +inf for continuous joints
+  double lower = 0.0;         // rad or m; -inf for continuous joints
+  double upper = 0.0;         // rad or m; +inf for continuous joints
+  double max_velocity = 0.0;  // URDF <limit velocity=..> (rad/s or m/s); 0: none given
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();  // unit axis in the joint (= child link) frame
   std::string parent_link;
   std::string child_link;

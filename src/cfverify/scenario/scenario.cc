@@ -457,6 +457,79 @@ VerifySpec ReadVerify(const Reader& r, const Value& v) {
   return verify;
 }
 
+// A list of numbers, or one number (given as a list of one).
+std::vector<double> ReadNumbers(const Reader& r, const Value& v, bool positive) {
+  if (!v.node.IsSequence()) return {positive ? r.PositiveNumber(v) : r.Number(v)};
+  std::vector<double> out;
+  for (const Value& item : r.ReadList(v, "numbers")) {
+    out.push_back(positive ? r.PositiveNumber(item) : r.Number(item));
+  }
+  if (out.empty()) r.Expected(v, "a number or a non-empty list of numbers");
+  return out;
+}
+
+double ReadScaling(const Reader& r, const Value& v) {
+  const double x = r.Number(v, "a number in (0, 1]");
+  if (!(x > 0.0 && x <= 1.0)) r.Expected(v, "a number in (0, 1]");
+  return x;
+}
+
+PlanSpec ReadPlan(const Reader& r, const Value& v) {
+  const Map map = r.ReadMap(
+      v, {"home", "goal", "velocity_scaling", "acceleration_scaling", "max_acceleration",
+          "max_velocity", "compliant_speed", "clearance", "seed", "max_iterations", "resolution"});
+  PlanSpec plan;
+  plan.where = r.Where(v.line);
+  if (const Value* home = map.Find("home")) {
+    const std::vector<double> q = ReadNumbers(r, *home, false);
+    plan.home = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+    plan.home_where = r.Where(home->line);
+  }
+  if (const Value* goal = map.Find("goal")) {
+    plan.goal_where = r.Where(goal->line);
+    if (IsPlainScalar(goal->node) && !goal->node.Scalar().empty() &&
+        goal->node.Scalar().find_first_not_of("0123456789") == std::string::npos) {
+      plan.goal_id = r.Int(*goal, 0);
+    } else if (goal->node.IsSequence()) {
+      // The CF as the graph file writes it: a list of {type, a, b}.
+      contact::ContactFormation cf;
+      for (const Value& item : r.ReadList(*goal, "principal contacts {type, a, b}")) {
+        const Map pc = r.ReadMap(item, {"type", "a", "b"});
+        const std::string text =
+            StrCat(r.String(r.Require(pc, "type")), "(", r.String(r.Require(pc, "a")), ",",
+                   r.String(r.Require(pc, "b")), ")");
+        try {
+          cf.pcs.push_back(contact::ParseContactFormation(text).pcs.at(0));
+        } catch (const Error& e) {
+          r.Fail(item, e.what());
+        }
+      }
+      cf.Canonicalize();
+      plan.goal_cf = cf;
+    } else {
+      try {
+        plan.goal_cf = contact::ParseContactFormation(r.String(*goal));
+      } catch (const Error& e) {
+        r.Fail(*goal, StrCat("expected a node id or a contact formation: ", e.what()));
+      }
+    }
+  }
+  if (const Value* x = map.Find("velocity_scaling")) plan.velocity_scaling = ReadScaling(r, *x);
+  if (const Value* x = map.Find("acceleration_scaling")) {
+    plan.acceleration_scaling = ReadScaling(r, *x);
+  }
+  if (const Value* x = map.Find("max_acceleration")) {
+    plan.max_acceleration = ReadNumbers(r, *x, true);
+  }
+  if (const Value* x = map.Find("max_velocity")) plan.max_velocity = ReadNumbers(r, *x, true);
+  if (const Value* x = map.Find("compliant_speed")) plan.compliant_speed = r.PositiveNumber(*x);
+  if (const Value* x = map.Find("clearance")) plan.clearance = r.PositiveNumber(*x);
+  if (const Value* x = map.Find("seed")) plan.seed = r.Uint64(*x);
+  if (const Value* x = map.Find("max_iterations")) plan.max_iterations = r.Int(*x, 1);
+  if (const Value* x = map.Find("resolution")) plan.resolution = r.PositiveNumber(*x);
+  return plan;
+}
+
 void ReadController(const Reader& r, const Value& v, Scenario& s) {
   std::vector<std::string_view> names;
   for (const ParamField& f : kParamFields) names.push_back(f.name);
@@ -492,8 +565,8 @@ const Value* Optional(const Map& map, std::string_view name) {
 
 Scenario ReadScenario(const Reader& r, const YAML::Node& root) {
   const Value doc{root, "", LineOf(root, 1)};
-  const std::vector<std::string_view> kTop = {"robot", "part_a", "part_b",    "obstacles",
-                                              "graph", "verify", "controller"};
+  const std::vector<std::string_view> kTop = {"robot", "part_a", "part_b", "obstacles",
+                                              "graph", "verify", "plan",   "controller"};
   if (root.IsNull()) r.Expected(doc, StrCat("a map with keys ", JoinNames(kTop)));
   const Map top = r.ReadMap(doc, kTop);
   const Map top_at_1{{root, "", 1}, top.entries};  // missing top-level keys: line 1
@@ -518,6 +591,7 @@ Scenario ReadScenario(const Reader& r, const YAML::Node& root) {
   }
   s.graph = ReadGraph(r, r.Require(top_at_1, "graph"));
   if (const Value* verify = Optional(top, "verify")) s.verify = ReadVerify(r, *verify);
+  if (const Value* plan = Optional(top, "plan")) s.plan = ReadPlan(r, *plan);
   if (const Value* controller = Optional(top, "controller")) {
     ReadController(r, *controller, s);
     s.controller_where = r.Where(controller->line);

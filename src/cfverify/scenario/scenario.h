@@ -11,6 +11,7 @@
 //   graph: {file: PATH}                 # or {generate: {seeds: [POSE], auto_seeds: N}}
 //   verify: {start: ID, samples: N, seed: S, threads: T, mode: traversal, arc_check: relaxation,
 //            configurations: N, arc_attempts: N, free_clearance: M}
+//   plan: {home: [q1, ...], goal: ID or CF, max_acceleration: A or [A1, ...], ...}
 //   controller: {contact_tolerance: 1e-5, ...}        # any ControllerParams field
 //
 // POSE is {position: [x, y, z], quaternion_wxyz: [w, x, y, z]}. Paths are relative to the
@@ -88,6 +89,28 @@ struct VerifySpec {
   std::string mode = "traversal";
 };
 
+// What `cfverify plan` plans (docs/plan.md): from the robot's home posture to a goal state.
+struct PlanSpec {
+  std::optional<Eigen::VectorXd> home;  // joint vector (rad, m), in chain order
+  // The goal state: a node id, or a CF (the node of the graph with that CF).
+  std::optional<int> goal_id;
+  std::optional<contact::ContactFormation> goal_cf;
+  double velocity_scaling = 1.0;      // (0, 1], of the URDF's velocity limits
+  double acceleration_scaling = 1.0;  // (0, 1], of max_acceleration
+  // Joint acceleration limits (rad/s^2, m/s^2): one for every joint, or one per joint.
+  // Required to plan: a URDF has none.
+  std::vector<double> max_acceleration;
+  // Velocity limits for joints whose URDF gives none (one, or one per joint; empty: none).
+  std::vector<double> max_velocity;
+  double compliant_speed = 0.01;  // m/s: no point of A moves faster within `clearance` of B
+  double clearance = 0.01;        // m: free motion keeps every checked pair this far apart
+  std::uint64_t seed = 1;         // the approach planner's generator
+  int max_iterations = 20000;     // the approach planner's budget
+  double resolution = 0.01;       // rad: joint-space spacing of the approach's checked states
+  // "FILE:LINE" of the section and of the keys messages name (home, goal, max_acceleration).
+  std::string where, home_where, goal_where;
+};
+
 struct Scenario {
   std::filesystem::path file;  // the scenario file itself (absolute)
   std::optional<RobotSpec> robot;
@@ -98,6 +121,7 @@ struct Scenario {
   std::vector<ObstacleSpec> obstacles;
   GraphSpec graph;
   VerifySpec verify;
+  std::optional<PlanSpec> plan;
   // Overrides; fields not given keep ControllerParams' defaults (0: scaled to the parts).
   control::ControllerParams controller;
   // For messages of BuildScenarioModels: "FILE:LINE" of the `controller` key ("FILE" when the

@@ -195,7 +195,7 @@ TEST(Scenario, EveryControllerFieldByName) {
 TEST(ScenarioErrors, UnknownKeys) {
   EXPECT_CFV_ERROR(Parse(kMinimal + "robt: {}\n"), ErrorCode::kInvalidScenario,
                    AllOf(HasSubstr("inline.yaml:7: unknown key 'robt' (expected robot, part_a, "
-                                   "part_b, obstacles, graph, verify, controller)")));
+                                   "part_b, obstacles, graph, verify, plan, controller)")));
   EXPECT_CFV_ERROR(Parse("part_a:\n  box: [1, 1, 1]\n  grsp: {}\n" + kPartB + kGenerate),
                    ErrorCode::kInvalidScenario,
                    HasSubstr("inline.yaml:3: part_a: unknown key 'grsp' (expected mesh, scale, "
@@ -395,6 +395,58 @@ TEST(ScenarioErrors, ControllerKeys) {
 }
 
 // ---- Models ----
+
+// ---- The plan section ----
+
+TEST(ScenarioPlan, ValuesAndDefaults) {
+  const Scenario s = Parse(kMinimal +
+                           "plan:\n"
+                           "  home: [0, 0.5, 1, 0, -0.5, 2]\n"  // line 8
+                           "  goal: 3\n"
+                           "  max_acceleration: 2\n"
+                           "  velocity_scaling: 0.25\n");
+  ASSERT_TRUE(s.plan);
+  ASSERT_TRUE(s.plan->home);
+  EXPECT_EQ(s.plan->home->size(), 6);
+  EXPECT_EQ((*s.plan->home)[5], 2.0);
+  EXPECT_EQ(s.plan->home_where, Inline().string() + ":8");
+  EXPECT_EQ(s.plan->goal_id, 3);
+  EXPECT_FALSE(s.plan->goal_cf);
+  EXPECT_EQ(s.plan->max_acceleration, std::vector<double>{2.0});
+  EXPECT_EQ(s.plan->velocity_scaling, 0.25);
+  EXPECT_EQ(s.plan->acceleration_scaling, 1.0);
+  EXPECT_EQ(s.plan->clearance, 0.01);
+  EXPECT_EQ(s.plan->compliant_speed, 0.01);
+  EXPECT_FALSE(Parse(kMinimal).plan);
+}
+
+TEST(ScenarioPlan, GoalAsCfTextOrAsTheGraphFileWritesIt) {
+  const Scenario text = Parse(kMinimal + "plan:\n  goal: '{face-face(f5,f8) edge-face(e2,f3)}'\n");
+  const Scenario list = Parse(kMinimal +
+                              "plan:\n  goal:\n    - {type: edge-face, a: e2, b: f3}\n"
+                              "    - {type: face-face, a: f5, b: f8}\n");
+  ASSERT_TRUE(text.plan->goal_cf);
+  ASSERT_TRUE(list.plan->goal_cf);
+  EXPECT_EQ(*text.plan->goal_cf, *list.plan->goal_cf);
+  EXPECT_EQ(text.plan->goal_cf->ToString(), "{edge-face(e2,f3) face-face(f5,f8)}");
+}
+
+TEST(ScenarioPlanErrors, NameTheKey) {
+  EXPECT_CFV_ERROR(Parse(kMinimal + "plan:\n  velocity_scaling: 1.5\n"),
+                   ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:8: plan.velocity_scaling: expected a number in (0, 1], "
+                             "got 1.5"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "plan:\n  goal: '{face-face(e5,f8)}'\n"),
+                   ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:8: plan.goal: expected a node id or a contact "
+                             "formation: contact formation '{face-face(e5,f8)}': "
+                             "'face-face(e5,f8)': a face-face contact cannot join e5 and f8"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "plan:\n  max_acceleration: [1, -2]\n"),
+                   ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:8: plan.max_acceleration[1]: expected a number > 0"));
+  EXPECT_CFV_ERROR(Parse(kMinimal + "plan:\n  speed: 1\n"), ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:8: plan: unknown key 'speed'"));
+}
 
 TEST(ScenarioModels, HeldModelPlacesAByForwardKinematicsAndTheGrasp) {
   const Scenario s = LoadScenario(TestDir() / "full.yaml");

@@ -79,17 +79,13 @@ bool IsStagingFolderName(std::string_view name) {
          digits(name.substr(dash + 1));
 }
 
-std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
-                                              const graph::ContactStateGraph& graph,
-                                              const VerifyResult& result) {
-  std::vector<std::string> warnings;
+fs::path CreateStagingFolder(const fs::path& out_dir) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) {
     throw Error(ErrorCode::kIoError,
                 StrCat(out_dir.string(), ": cannot create the folder: ", ec.message()));
   }
-  // A fresh staging folder inside out_dir (same file system: the moves are renames).
   std::random_device rd;
   const fs::path staging = out_dir / StagingFolderName(::getpid(), rd() & 0xffffffu);
   fs::create_directory(staging, ec);
@@ -97,6 +93,15 @@ std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
     throw Error(ErrorCode::kIoError,
                 StrCat(staging.string(), ": cannot create the staging folder: ", ec.message()));
   }
+  return staging;
+}
+
+std::vector<std::string> WriteResultDirectory(const fs::path& out_dir,
+                                              const graph::ContactStateGraph& graph,
+                                              const VerifyResult& result) {
+  std::vector<std::string> warnings;
+  std::error_code ec;
+  const fs::path staging = CreateStagingFolder(out_dir);
   try {
     fs::create_directory(staging / "arcs");
     for (const ArcResult& a : result.arcs) {
@@ -155,12 +160,6 @@ nlohmann::json VectorJson(const VectorXd& q) {
   return std::vector<double>(q.data(), q.data() + q.size());
 }
 
-void AppendNumber(std::string& out, double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, res.ptr);
-}
-
 }  // namespace
 
 std::string ArcCsvName(int from, int to) { return StrCat("arcs/arc_", from, "_", to, ".csv"); }
@@ -181,7 +180,7 @@ std::string TrajectoryCsv(const std::vector<control::TrajectoryPoint>& trajector
     out += std::to_string(p.phase);
     for (Eigen::Index j = 0; j < p.q.size(); ++j) {
       out += ',';
-      AppendNumber(out, p.q[j]);
+      AppendShortest(out, p.q[j]);
     }
     out += ",\"";
     out += p.cf.ToString();

@@ -368,6 +368,9 @@ std::string ResultToDot(const graph::ContactStateGraph& graph, const VerifyResul
 // name is one (what a later run may remove once it holds the folder's lock).
 std::string StagingFolderName(long pid, std::uint32_t number);
 bool IsStagingFolderName(std::string_view name);
+// Creates out_dir (if missing) and a fresh staging folder inside it (same file system, so that
+// moving files into place is a rename); returns the staging folder. Throws Error(kIoError).
+std::filesystem::path CreateStagingFolder(const std::filesystem::path& out_dir);
 
 // Writes result.json, graph.dot, graph.svg (when GraphViz's `dot` is available; otherwise a
 // warning is returned) and one CSV per feasible arc into `out_dir` (created if missing). Files

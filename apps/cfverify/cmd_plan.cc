@@ -19,6 +19,7 @@
 #include "cfverify/verify/verify.h"
 #include "cli.h"
 #include "progress.h"
+#include "viewer_output.h"
 
 namespace cfverify::cli {
 namespace {
@@ -73,7 +74,8 @@ void RegisterPlanCommand(CLI::App& app, CliContext& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "plan",
       "Verify a scenario, then plan the assembly from the robot's home posture to the goal "
-      "state and write the plan directory (plan.json, trajectory.csv, joint_trajectory.yaml)");
+      "state and write the plan directory (plan.json, trajectory.csv, joint_trajectory.yaml, "
+      "viewer.html)");
   cmd->add_option("scenario", args->scenario, "Scenario file (YAML, docs/scenario.md)")->required();
   cmd->add_option("-o,--output", args->out, "Output folder (created if missing)")->required();
   cmd->add_option("--goal", args->goal,
@@ -102,7 +104,7 @@ void RegisterPlanCommand(CLI::App& app, CliContext& ctx) {
 
     const robot::CollisionScene scene = plan::MakePlanningScene(*l.models.held, l.models.obstacles);
     const plan::Plan p = plan::MakePlan(l.problem(), result, scene, request);
-    plan::WritePlanDirectory(args->out, p, result);
+    plan::WritePlanDirectory(args->out, p, result, {{"viewer.html", PlanViewerHtml(l, result, p)}});
     std::cerr << plan::PlanSummary(p, result);
     std::cerr << "total "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "cfverify/common/error.h"
+#include "cfverify/common/format.h"
 #include "cfverify/graph/contact_state_graph.h"
 #include "cfverify/viewer/viewer_data.h"
 
@@ -27,12 +29,19 @@ viewer::ViewerConfigOrigin ViewerOrigin(verify::ConfigOrigin origin) {
   return viewer::ViewerConfigOrigin::kOwn;
 }
 
-}  // namespace
-
-void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& result,
-                 const std::filesystem::path& out_dir) {
-  const scenario::ScenarioModels& m = l.models;
+// What a result's page shows: the scene, the graph, each state's configurations and each
+// feasible arc's witness motion.
+struct ViewerInputs {
   viewer::ViewerScene scene;
+  viewer::ViewerGraph graph;
+  std::vector<viewer::ViewerState> states;
+  std::vector<viewer::ViewerMotion> motions;
+};
+
+ViewerInputs MakeViewerInputs(const verify::LoadedScenario& l, const verify::VerifyResult& result) {
+  const scenario::ScenarioModels& m = l.models;
+  ViewerInputs in;
+  viewer::ViewerScene& scene = in.scene;
   scene.title = l.scenario.file.stem().string();
   scene.robot = &*m.robot;
   scene.mesh_A = m.a->poly().mesh();
@@ -55,9 +64,9 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
     index_of_id[result.nodes[i].id] = static_cast<int>(i);
   }
 
-  viewer::ViewerGraph graph;
+  viewer::ViewerGraph& graph = in.graph;
   graph.start = result.start;
-  std::vector<viewer::ViewerState> states;
+  std::vector<viewer::ViewerState>& states = in.states;
   for (size_t i = 0; i < result.nodes.size(); ++i) {
     const verify::NodeResult& n = result.nodes[i];
     graph.nodes.push_back({n.id, n.cf.empty() ? "" : n.cf.ToString(),
@@ -92,7 +101,7 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
     return k;
   };
 
-  std::vector<viewer::ViewerMotion> motions;
+  std::vector<viewer::ViewerMotion>& motions = in.motions;
   for (const verify::ArcResult& a : result.arcs) {
     const bool reachable =
         std::binary_search(result.reachable_arcs.begin(), result.reachable_arcs.end(),
@@ -120,8 +129,60 @@ void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& re
     }
     motions.push_back(std::move(motion));
   }
+  return in;
+}
+
+// The plan as the page plays it: node indices become ids, rows frames.
+viewer::ViewerPlan MakeViewerPlan(const verify::VerifyResult& result, const plan::Plan& plan) {
+  const int num_nodes = static_cast<int>(result.nodes.size());
+  auto id_of = [&](int index) {
+    if (index < 0 || index >= num_nodes) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("viewer: the plan names node index ", index, " of ", num_nodes));
+    }
+    return result.nodes[index].id;
+  };
+  viewer::ViewerPlan out;
+  for (const plan::PlanSegment& s : plan.segments) {
+    viewer::ViewerPlan::Segment seg;
+    seg.kind = s.kind == plan::SegmentKind::kCompliant ? viewer::ViewerSegmentKind::kCompliant
+                                                       : viewer::ViewerSegmentKind::kFree;
+    seg.source = s.source;
+    seg.cf = s.cf.empty() ? "" : s.cf.ToString();
+    seg.why = s.why;
+    if (s.node >= 0) seg.node = id_of(s.node);
+    if (s.arc >= 0 && s.arc < static_cast<int>(result.arcs.size())) {
+      seg.arc_from = result.arcs[s.arc].from;
+      seg.arc_to = result.arcs[s.arc].to;
+    }
+    seg.first_frame = s.first_row;
+    seg.last_frame = s.last_row;
+    seg.t_start = s.t_start;
+    seg.t_end = s.t_end;
+    out.segments.push_back(std::move(seg));
+  }
+  for (const plan::PlanRow& row : plan.rows) out.frames.push_back({row.t, row.q, std::nullopt});
+  for (int i : plan.states) out.states.push_back(id_of(i));
+  if (plan.goal >= 0) out.goal = id_of(plan.goal);
+  return out;
+}
+
+}  // namespace
+
+void WriteViewer(const verify::LoadedScenario& l, const verify::VerifyResult& result,
+                 const std::filesystem::path& out_dir) {
+  const ViewerInputs in = MakeViewerInputs(l, result);
   viewer::WriteViewerHtml(out_dir / "viewer.html",
-                          viewer::BuildViewerData(scene, graph, states, motions));
+                          viewer::BuildViewerData(in.scene, in.graph, in.states, in.motions));
+}
+
+std::string PlanViewerHtml(const verify::LoadedScenario& l, const verify::VerifyResult& result,
+                           const plan::Plan& plan) {
+  ViewerInputs in = MakeViewerInputs(l, result);
+  in.scene.title += ": assembly plan";
+  const viewer::ViewerPlan viewer_plan = MakeViewerPlan(result, plan);
+  return viewer::ViewerHtml(
+      viewer::BuildViewerData(in.scene, in.graph, in.states, in.motions, &viewer_plan));
 }
 
 }  // namespace cfverify::cli

@@ -10,6 +10,9 @@ const COLORS = {
   unchecked: '#9aa0a6',
 };
 
+// The plan's states and arcs (docs/viewer.md, "The plan view").
+export const PLAN_COLOR = '#8e3fbf';
+
 function el(name, attrs = {}, parent = null) {
   const e = document.createElementNS(SVG_NS, name);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
@@ -160,6 +163,7 @@ export function drawGraph(svg, graph, handlers) {
   });
 
   const nodeElements = new Map();
+  let plan = null;  // {states, goal} once markPlan has run
   for (const n of graph.nodes) {
     const p = pos.get(n.id);
     const style = nodeStyle(n);
@@ -175,20 +179,66 @@ export function drawGraph(svg, graph, handlers) {
       fill: style.text, 'font-weight': graph.start === n.id ? 700 : 500 }, g);
     t.textContent = graph.start === n.id ? `${n.id} (start)` : String(n.id);
     g.addEventListener('click', () => handlers.onNode(n.id));
-    g.addEventListener('mousemove', (ev) => handlers.onHover(nodeTooltip(n, graph), ev));
+    g.addEventListener('mousemove', (ev) => handlers.onHover(nodeTooltip(n, graph, plan), ev));
     g.addEventListener('mouseleave', () => handlers.onHover(null));
-    nodeElements.set(n.id, g);
+    nodeElements.set(n.id, { g, text: t });
   }
 
   return {
+    // The plan's states (ids, in the order passed), its goal and the arcs whose witnesses it
+    // runs ([{from, to}]): a ring around each state with its place(s) in the order, "(goal)",
+    // a broad band under each arc.
+    markPlan(states, goal, arcs) {
+      plan = { states, goal };
+      const order = new Map();
+      states.forEach((id, i) => order.set(id, [...(order.get(id) || []), i + 1]));
+      for (const [id, { g, text }] of nodeElements) {
+        if (!order.has(id) && id !== goal) continue;
+        g.classList.add('plan-state');
+        g.insertBefore(el('rect', { x: -8, y: -8, width: nodeW + 16, height: nodeH + 16, rx: 12,
+          fill: 'none', stroke: PLAN_COLOR, 'stroke-width': 3, class: 'plan-ring',
+          'stroke-dasharray': id === goal ? '' : '6 3' }), g.firstChild);
+        if (id === goal) {
+          g.classList.add('plan-goal');
+          if (graph.start !== id) text.textContent = `${id} (goal)`;
+        }
+        if (order.has(id)) {
+          const badge = el('g', { class: 'plan-badge', transform: `translate(${nodeW + 4},-6)` }, g);
+          const label = order.get(id).join(',');
+          el('rect', { x: -9, y: -8, width: Math.max(18, 7 * label.length + 8), height: 16, rx: 8,
+            fill: PLAN_COLOR }, badge);
+          el('text', { x: -9 + Math.max(18, 7 * label.length + 8) / 2, y: 4, 'text-anchor': 'middle',
+            fill: '#ffffff', 'font-size': 11, 'font-weight': 700 }, badge).textContent = label;
+        }
+      }
+      for (const a of arcElements) {
+        if (!a) continue;
+        const from = Number(a.g.dataset.from);
+        const to = Number(a.g.dataset.to);
+        if (!arcs.some((b) => (b.from === from && b.to === to) || (b.from === to && b.to === from))) continue;
+        a.g.classList.add('plan-arc');
+        const band = a.line.cloneNode(false);
+        for (const k of ['class', 'marker-end', 'stroke-dasharray']) band.removeAttribute(k);
+        band.setAttribute('class', 'plan-band');
+        band.setAttribute('stroke', PLAN_COLOR);
+        band.setAttribute('stroke-width', 9);
+        band.setAttribute('stroke-opacity', 0.35);
+        band.setAttribute('stroke-linecap', 'round');
+        a.g.insertBefore(band, a.g.firstChild);
+      }
+    },
+    // The state the plan is in now (null: none).
+    setPlanCurrent(id) {
+      for (const [key, { g }] of nodeElements) g.classList.toggle('plan-current', key === id);
+    },
     select(kind, key) {
-      for (const g of nodeElements.values()) g.classList.remove('selected');
+      for (const { g } of nodeElements.values()) g.classList.remove('selected');
       for (const a of arcElements) {
         if (!a) continue;
         a.g.classList.remove('selected');
         a.line.setAttribute('marker-end', `url(#arrow-${a.markerName})`);
       }
-      if (kind === 'node' && nodeElements.has(key)) nodeElements.get(key).classList.add('selected');
+      if (kind === 'node' && nodeElements.has(key)) nodeElements.get(key).g.classList.add('selected');
       if (kind === 'arc' && arcElements[key]) {
         arcElements[key].g.classList.add('selected');
         arcElements[key].line.setAttribute('marker-end', 'url(#arrow-selected)');
@@ -201,12 +251,17 @@ export function cfText(cf) { return !cf || cf === '{}' ? '(no contact)' : cf; }
 
 function dofText(dof) { return dof === null || dof === undefined ? '?' : String(dof); }
 
-export function nodeTooltip(n, graph) {
+export function nodeTooltip(n, graph, plan = null) {
   const lines = [`node ${n.id}${graph.start === n.id ? ' (start)' : ''}`,
     `CF: ${cfText(n.cf)}`, `DOF: ${dofText(n.dof)}`,
     `feasible: ${n.feasible ? 'yes' : 'no'}${n.reachable ? ', reachable' : ''}`];
   if (n.reason) lines.push(`reason: ${n.reason}`);
   if (n.message) lines.push(n.message);
+  if (plan) {
+    const places = plan.states.map((id, i) => (id === n.id ? i + 1 : 0)).filter((i) => i > 0);
+    if (places.length) lines.push(`the plan passes it (${places.join(', ')} of ${plan.states.length})`);
+    if (plan.goal === n.id) lines.push('the plan\'s goal');
+  }
   return lines.join('\n');
 }
 
@@ -222,7 +277,7 @@ export function arcTooltip(a, nodeById) {
   return lines.join('\n');
 }
 
-export function drawLegend(div) {
+export function drawLegend(div, withPlan = false) {
   const item = (svgInner, label) => {
     const span = document.createElement('span');
     span.innerHTML = `<svg width="34" height="14">${svgInner}</svg> ${label}`;
@@ -235,4 +290,9 @@ export function drawLegend(div) {
   item(`<line x1="2" y1="7" x2="32" y2="7" stroke="${COLORS.feasible}" stroke-width="1.8"/>`, 'feasible arc');
   item(`<line x1="2" y1="7" x2="32" y2="7" stroke="${COLORS.infeasible}" stroke-width="1.6" stroke-dasharray="7 4"/>`, 'infeasible arc');
   item(`<line x1="2" y1="7" x2="32" y2="7" stroke="${COLORS.unchecked}" stroke-width="1.4" stroke-dasharray="2 4"/>`, 'unchecked arc');
+  if (withPlan) {
+    item(`<rect x="2" y="1" width="30" height="12" rx="4" fill="none" stroke="${PLAN_COLOR}" stroke-width="2" stroke-dasharray="6 3"/>`, 'state the plan passes (badge: its place)');
+    item(`<rect x="2" y="1" width="30" height="12" rx="4" fill="none" stroke="${PLAN_COLOR}" stroke-width="2"/>`, 'the plan\'s goal');
+    item(`<line x1="2" y1="7" x2="32" y2="7" stroke="${PLAN_COLOR}" stroke-opacity="0.35" stroke-width="8"/>`, 'arc the plan runs');
+  }
 }

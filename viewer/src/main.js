@@ -2,11 +2,11 @@
 // docs/viewer.md) and shows the revised contact state graph beside a 3-D view of the robot.
 
 import { cfText, drawGraph, drawLegend } from './graph.js';
-import { Scene } from './scene.js';
+import { interpolatePoses, Scene } from './scene.js';
 
 const FORMAT = 'cfverify.viewer/1';
 
-const api = { ready: false, errors: [], selection: null, frame: -1, configuration: -1 };
+const api = { ready: false, errors: [], selection: null, frame: -1, configuration: -1, plan: null };
 window.cfverifyViewer = api;
 window.addEventListener('error', (ev) => api.errors.push(String(ev.message || ev)));
 window.addEventListener('unhandledrejection', (ev) => api.errors.push(String(ev.reason)));
@@ -56,6 +56,12 @@ function main() {
     `${reachableNodes} reachable), ${graph.arcs.length} arcs (${feasibleArcs} feasible)` +
     (graph.start === null || graph.start === undefined ? ', no start' : `, start ${graph.start}`) +
     (data.robot ? ` - robot ${data.robot.name}` : '');
+  // The assembly plan, when the document has one (docs/viewer.md, "The plan view").
+  const plan = data.plan && data.plan.frames && data.plan.frames.length ? data.plan : null;
+  if (plan) {
+    $('summary').textContent += ` - plan: ${plan.segments.length} segments, ${plan.duration.toFixed(2)} s, ` +
+      `states ${(plan.states || []).join(' -> ')}`;
+  }
 
   const tooltip = $('tooltip');
   const onHover = (text, ev) => {
@@ -186,6 +192,7 @@ function main() {
   function selectNode(id) {
     if (!nodeById.has(id)) throw new Error(`viewer: no node ${id}`);
     stopPlaying();
+    planPause();
     motion = null;
     setMotionEnabled(false);
     label.textContent = 'click a feasible arc to play its motion';
@@ -202,6 +209,7 @@ function main() {
     const a = graph.arcs[index];
     if (!a) throw new Error(`viewer: no arc ${index}`);
     stopPlaying();
+    planPause();
     api.selection = { kind: 'arc', index };
     api.configuration = -1;
     configs.replaceChildren();
@@ -263,18 +271,189 @@ function main() {
     requestAnimationFrame(tick);
   }
 
+  // ---- The plan: played with its real time stamps ----
+  const planPlay = $('plan-play');
+  const planSlider = $('plan-slider');
+  const planTimeLabel = $('plan-time');
+  const planSegmentText = $('plan-segment');
+  const planChips = [];
+  const planDuration = plan ? plan.duration : 0;
+  let planPlaying = false;
+  let planRun = 0;  // the current playback; a tick of an earlier one stops
+  let planSpeed = 1;
+  let planWallStart = 0;
+  let planFrom = 0;
+  let planT = 0;
+
+  // The last frame at or before t.
+  function planFrameAt(t) {
+    const frames = plan.frames;
+    let lo = 0;
+    let hi = frames.length - 1;
+    if (t >= frames[hi].t) return hi;
+    while (hi - lo > 1) {
+      const mid = (lo + hi) >> 1;
+      if (frames[mid].t <= t) lo = mid; else hi = mid;
+    }
+    return lo;
+  }
+
+  function segmentText(i) {
+    const seg = plan.segments[i];
+    const arc = seg.arc ? ` (arc ${seg.arc.from} -> ${seg.arc.to}${seg.source === 'arc_reversed' ? ', backwards' : ''})` : '';
+    const state = seg.node === null || seg.node === undefined ? '' : `, state ${seg.node}`;
+    return `segment #${i} of ${plan.segments.length}: ${seg.kind}, ${seg.source}${arc}${state}, ` +
+      `${seg.t_start.toFixed(3)} to ${seg.t_end.toFixed(3)} s\nCF: ${cfText(seg.cf)} - ${seg.why}`;
+  }
+
+  // Shows the plan at time t (s): the poses between the frames around t, the contacts of the
+  // nearer one, the segment run at t.
+  function setPlanTime(t) {
+    const frames = plan.frames;
+    t = Math.max(0, Math.min(planDuration, Number.isFinite(t) ? t : 0));
+    planT = t;
+    const k = planFrameAt(t);
+    const a = frames[k];
+    const b = frames[Math.min(k + 1, frames.length - 1)];
+    const span = b.t - a.t;
+    const s = span > 0 ? Math.min(1, Math.max(0, (t - a.t) / span)) : 0;
+    const near = s <= 0.5 ? k : Math.min(k + 1, frames.length - 1);
+    scene.setPoses(interpolatePoses(a.bodies, b.bodies, s), false);
+    const contacts = frames[near].contacts || [];
+    scene.setContacts(contacts);
+    const i = a.segment;
+    const seg = plan.segments[i];
+    planSlider.value = String(t);
+    planTimeLabel.textContent = `${t.toFixed(3)} / ${planDuration.toFixed(3)} s`;
+    planSegmentText.textContent = segmentText(i);
+    planChips.forEach((c, j) => c.classList.toggle('current', j === i));
+    graphView.setPlanCurrent(seg.node ?? null);
+    const lines = [`plan at ${t.toFixed(3)} s of ${planDuration.toFixed(3)} s: frame ${near + 1}/${frames.length}` +
+      ` (row ${frames[near].row} of ${plan.num_rows})`, segmentText(i)];
+    if (a.q && b.q) lines.push(`q = ${fmtVec(a.q.map((x, j) => x + s * (b.q[j] - x)))}`);
+    lines.push(seg.kind === 'compliant'
+      ? `${contacts.length} elementary contacts (red: points, arrows: normals B -> A)`
+      : 'free motion: no contacts drawn');
+    info.textContent = lines.join('\n');
+    api.plan = { t, frame: k, segment: i, kind: seg.kind, contacts: contacts.length, playing: planPlaying,
+      speed: planSpeed };
+    scene.render();
+  }
+
+  // The plan takes the 3-D view: no node, arc or configuration selected.
+  function showPlan() {
+    stopPlaying();
+    motion = null;
+    setMotionEnabled(false);
+    label.textContent = 'click a feasible arc to play its motion';
+    api.selection = { kind: 'plan' };
+    api.frame = -1;
+    api.configuration = -1;
+    configs.replaceChildren();
+    configs.style.display = 'none';
+    graphView.select(null);
+  }
+
+  function planPause() {
+    if (!plan) return;
+    planPlaying = false;
+    ++planRun;
+    planPlay.textContent = 'Play';
+    if (api.plan) api.plan.playing = false;
+  }
+
+  function planStart() {
+    showPlan();
+    if (planT >= planDuration) planT = 0;  // from the start again
+    planPlaying = true;
+    const run = ++planRun;
+    planPlay.textContent = 'Pause';
+    planWallStart = performance.now();
+    planFrom = planT;
+    setPlanTime(planT);
+    const tick = (now) => {
+      if (!planPlaying || run !== planRun) return;
+      const t = planFrom + (Math.max(0, now - planWallStart) / 1000) * planSpeed;
+      setPlanTime(t);
+      if (t >= planDuration) { planPause(); return; }
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }
+
+  function setPlanSpeed(speed) {
+    if (planPlaying) { planFrom = planT; planWallStart = performance.now(); }
+    planSpeed = speed;
+    for (const b of document.querySelectorAll('#plan-speed button')) {
+      b.classList.toggle('selected', Number(b.dataset.speed) === speed);
+    }
+    if (api.plan) api.plan.speed = speed;
+  }
+
+  // To the frame after (dir > 0) or before the time shown.
+  function planStep(dir) {
+    planPause();
+    showPlan();
+    const k = planFrameAt(planT);
+    const j = dir > 0 ? k + 1 : (planT > plan.frames[k].t ? k : k - 1);
+    setPlanTime(plan.frames[Math.max(0, Math.min(plan.frames.length - 1, j))].t);
+  }
+
+  // To the start of segment i.
+  function planSegment(i) {
+    const seg = plan.segments[i];
+    if (!seg) throw new Error(`viewer: the plan has no segment ${i}`);
+    planPause();
+    showPlan();
+    setPlanTime(plan.frames[seg.first_frame].t);
+  }
+
   $('view-all').addEventListener('click', () => scene.view('all'));
   $('view-parts').addEventListener('click', () => scene.view('parts'));
   play.addEventListener('click', () => (playing ? stopPlaying() : startPlaying()));
   slider.addEventListener('input', () => { stopPlaying(); setFrame(Number(slider.value)); });
 
   const graphView = drawGraph($('graph'), graph, { onNode: selectNode, onArc: selectArc, onHover });
-  drawLegend($('legend'));
+  drawLegend($('legend'), plan !== null);
+
+  if (plan) {
+    $('plan-panel').classList.add('shown');
+    planSlider.max = String(planDuration);
+    plan.segments.forEach((seg, i) => {
+      const chip = document.createElement('button');
+      chip.type = 'button';
+      chip.className = `segment ${seg.kind}`;
+      chip.dataset.segment = String(i);
+      chip.textContent = `#${i} ${seg.kind}`;
+      chip.title = `${segmentText(i)}\n(click: go to its start)`;
+      chip.addEventListener('click', () => planSegment(i));
+      $('plan-segments').appendChild(chip);
+      planChips.push(chip);
+    });
+    graphView.markPlan(plan.states || [], plan.goal ?? null,
+      plan.segments.filter((seg) => seg.arc).map((seg) => seg.arc));
+    planPlay.addEventListener('click', () => (planPlaying ? planPause() : planStart()));
+    planSlider.addEventListener('input', () => { planPause(); showPlan(); setPlanTime(Number(planSlider.value)); });
+    $('plan-prev').addEventListener('click', () => planStep(-1));
+    $('plan-next').addEventListener('click', () => planStep(1));
+    for (const b of document.querySelectorAll('#plan-speed button')) {
+      b.addEventListener('click', () => setPlanSpeed(Number(b.dataset.speed)));
+    }
+    Object.assign(api, { planPlay: planStart, planPause, planTime: (t) => { planPause(); showPlan(); setPlanTime(t); },
+      planSegment, planSpeed: setPlanSpeed });
+  }
 
   Object.assign(api, { selectNode, selectArc, selectConfiguration, setFrame, stop: stopPlaying,
-    view: (w) => scene.view(w), bodyPose: (name) => scene.bodyPose(name) });
-  const first = graph.start ?? graph.nodes.find((n) => data.states[String(n.id)])?.id;
-  if (first !== undefined && first !== null) selectNode(first);
+    view: (w) => scene.view(w), bodyPose: (name) => scene.bodyPose(name),
+    bodyMatrix: (name) => scene.bodyMatrix(name), contactCount: () => scene.contactCount() });
+  if (plan) {
+    // A plan's page opens on the plan at its start: the robot at home.
+    showPlan();
+    setPlanTime(0);
+  } else {
+    const first = graph.start ?? graph.nodes.find((n) => data.states[String(n.id)])?.id;
+    if (first !== undefined && first !== null) selectNode(first);
+  }
   scene.view('all');
   api.ready = true;
   document.body.dataset.ready = '1';

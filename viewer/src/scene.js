@@ -17,6 +17,25 @@ function applyPose(object, pose) {
   object.quaternion.set(pose[4], pose[5], pose[6], pose[3]);
 }
 
+// Poses between two frames' poses ({body name: pose}) at s in [0, 1]: positions linearly,
+// orientations along the shorter great arc. A body missing from `b` keeps its pose in `a`.
+const qa = new THREE.Quaternion();
+const qb = new THREE.Quaternion();
+export function interpolatePoses(a, b, s) {
+  if (s <= 0 || a === b) return a;
+  const out = {};
+  for (const [name, p] of Object.entries(a)) {
+    const q = b[name];
+    if (!q) { out[name] = p; continue; }
+    qa.set(p[4], p[5], p[6], p[3]);
+    qb.set(q[4], q[5], q[6], q[3]);
+    qa.slerp(qb, s);
+    out[name] = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1]), p[2] + s * (q[2] - p[2]),
+      qa.w, qa.x, qa.y, qa.z];
+  }
+  return out;
+}
+
 function makeGeometry(mesh) {
   const indexed = new THREE.BufferGeometry();
   indexed.setAttribute('position', new THREE.Float32BufferAttribute(mesh.vertices, 3));
@@ -184,6 +203,17 @@ export class Scene {
     const q = b.group.quaternion;
     return [p.x, p.y, p.z, q.w, q.x, q.y, q.z];
   }
+
+  // The body's world matrix as drawn now (16 numbers, column-major; null: no such body).
+  bodyMatrix(name) {
+    const b = this.bodies.get(name);
+    if (!b) return null;
+    b.group.updateMatrixWorld();
+    return b.group.matrixWorld.toArray();
+  }
+
+  // The number of contacts drawn now.
+  contactCount() { return this.contacts.children.length / 2; }
 
   setContacts(contacts) {
     this.contacts.clear();

@@ -1,7 +1,8 @@
 // The viewer's browser test: writes a real viewer.html (the page generator, test data), opens
 // it from file:// in headless Chromium through chromedriver (WebDriver, Node's standard library
 // only), clicks a node and an arc at their positions, and checks by screenshot that the 3-D
-// scene and the graph rendered and that the page logged no error.
+// scene and the graph rendered and that the page logged no error; then opens the page of a
+// hand-made assembly plan (plan_viewer.html) and plays it with the Plan panel.
 //   node browser_test.mjs --page-generator EXE --out DIR [--keep-screenshots]
 // Exit codes: 0 passed, 1 failed, 77 skipped (chromium or chromedriver not installed).
 // Environment: CHROMIUM, CHROMEDRIVER override the executables.
@@ -207,6 +208,8 @@ async function main() {
   if (gen.status !== 0) fail(`page generator: ${gen.stderr || gen.error}`);
   const page = join(out, 'viewer.html');
   if (!existsSync(page)) fail(`the generator wrote no ${page}`);
+  const planPage = join(out, 'plan_viewer.html');
+  if (!existsSync(planPage)) fail(`the generator wrote no ${planPage}`);
 
   const port = await freePort();
   const driver = spawn(chromedriver, [`--port=${port}`], { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -262,15 +265,18 @@ async function main() {
       logs.push(...entries);
     };
 
-    await request(port, 'POST', s('/url'), { url: pathToFileURL(page).href });
-    for (let i = 0; ; ++i) {
-      const state = await run(`const v = window.cfverifyViewer;
-        return {ready: document.body.dataset.ready === '1', errors: v ? v.errors : ['no viewer object']};`);
-      if (state.errors.length) fail(`the page reported errors: ${state.errors.join('; ')}`);
-      if (state.ready) break;
-      if (i > 200) fail('the page did not become ready within 20 s');
-      await sleep(100);
-    }
+    const open = async (file) => {
+      await request(port, 'POST', s('/url'), { url: pathToFileURL(file).href });
+      for (let i = 0; ; ++i) {
+        const state = await run(`const v = window.cfverifyViewer;
+          return {ready: document.body.dataset.ready === '1', errors: v ? v.errors : ['no viewer object']};`);
+        if (state.errors.length) fail(`the page reported errors: ${state.errors.join('; ')}`);
+        if (state.ready) break;
+        if (i > 200) fail('the page did not become ready within 20 s');
+        await sleep(100);
+      }
+    };
+    await open(page);
     const areas = await rects();
     const checks = [];
     const check = (ok, what) => { checks.push({ ok, what }); console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); };
@@ -385,16 +391,132 @@ async function main() {
     check(closeUp.blue > 20000 && closeUp.red > 1000,
       `the close-up shows A (${closeUp.blue} blue pixels) and its contacts (${closeUp.red} red)`);
 
-    await readLog();
-    const errors = logs.filter((e) => e.level === 'SEVERE');
-    for (const e of logs) console.log(`browser log ${e.level}: ${e.message}`);
-    check(errors.length === 0, `the browser logged no error (${errors.length} SEVERE entries)`);
+    const noPlan = await run(`return {display: getComputedStyle(document.getElementById('plan-panel')).display,
+      plan: window.cfverifyViewer.plan};`);
+    check(noPlan.display === 'none' && noPlan.plan === null, 'the page without a plan shows no Plan panel');
     const pageErrors = await run('return window.cfverifyViewer.errors;');
     check(pageErrors.length === 0, `the page caught no error (${pageErrors.join('; ')})`);
 
+    // 4. The plan's page (viewer_test_page.cc: five segments over 8 s, the states 0 and 1, the
+    // goal 1): the Plan panel plays it in real time.
+    await open(planPage);
+    const planState = () => run('return window.cfverifyViewer.plan;');
+    const segmentLabel = () => run("return document.getElementById('plan-segment').textContent;");
+    const panel = await run(`const p = document.getElementById('plan-panel');
+      const d = JSON.parse(document.getElementById('cfverify-data').textContent).plan;
+      const ids = (css) => [...document.querySelectorAll(css)].map((e) => Number(e.dataset.node));
+      return {display: getComputedStyle(p).display, visible: p.offsetParent !== null, data: {states: d.states,
+        goal: d.goal, duration: d.duration, segments: d.segments.length},
+        chips: [...document.querySelectorAll('#plan-segments .segment')].map((e) => e.textContent),
+        passed: ids('.node.plan-state'), goals: ids('.node.plan-goal'),
+        goalText: document.querySelector('.node.plan-goal text').textContent,
+        arcs: [...document.querySelectorAll('.arc.plan-arc')].map((e) => Number(e.dataset.arc)),
+        max: Number(document.getElementById('plan-slider').max), plan: window.cfverifyViewer.plan,
+        text: document.getElementById('plan-segment').textContent,
+        selection: window.cfverifyViewer.selection};`);
+    console.log(`plan panel: ${JSON.stringify({ chips: panel.chips, passed: panel.passed, arcs: panel.arcs })}`);
+    check(panel.display !== 'none' && panel.visible && panel.data.segments === 5 && panel.chips.length === 5 &&
+      panel.chips[2] === '#2 compliant', 'the plan page shows the Plan panel with its 5 segments');
+    check(JSON.stringify(panel.passed) === '[0,1]' && JSON.stringify(panel.goals) === '[1]' &&
+      /\(goal\)/.test(panel.goalText) && JSON.stringify(panel.data.states) === '[0,1]' && panel.data.goal === 1,
+      `the graph marks the states the plan passes and its goal (${panel.passed}; goal ${panel.goals})`);
+    check(JSON.stringify(panel.arcs) === '[0]', 'the graph marks the arc the plan runs (0 -> 1)');
+    check(Math.abs(panel.max - panel.data.duration) < 1e-9 && Math.abs(panel.data.duration - 8) < 1e-9,
+      `the time slider spans the plan's 8 s (max ${panel.max})`);
+    check(panel.selection.kind === 'plan' && panel.plan.t === 0 && panel.plan.segment === 0 &&
+      panel.plan.contacts === 0 && /^segment #0 of 5: free, approach/.test(panel.text),
+      `the plan opens at its start, in its free approach (${panel.text.split('\n')[0]})`);
+
+    // Play: the time runs with the clock and the robot moves.
+    const matrixBefore = await run("return window.cfverifyViewer.bodyMatrix('link_2');");
+    const canvasPlanStart = await canvasImage();
+    const wall0 = Date.now();
+    await click('#plan-play');
+    await sleep(1200);
+    const playing = await run(`const v = window.cfverifyViewer; return {plan: v.plan,
+      matrix: v.bodyMatrix('link_2'), button: document.getElementById('plan-play').textContent};`);
+    const wall1 = Date.now();
+    check(playing.plan.playing && playing.button === 'Pause' && playing.plan.t > 0.5 &&
+      playing.plan.t <= (wall1 - wall0) / 1000 + 0.05,
+      `Play runs the plan in real time (${playing.plan.t.toFixed(3)} s of plan in ${wall1 - wall0} ms)`);
+    const matrixMoved = Math.max(...matrixBefore.map((x, i) => Math.abs(x - playing.matrix[i])));
+    check(matrixMoved > 1e-3, `link_2's world matrix changed while playing (by up to ${matrixMoved.toFixed(4)})`);
+    const playedShare = changedShare(canvasPlanStart, await canvasImage(),
+      { x: 0, y: 0, width: canvasPlanStart.width, height: canvasPlanStart.height });
+    check(playedShare > 0.002, `the 3-D view changed while playing (${(100 * playedShare).toFixed(2)} % of the canvas)`);
+    await click('#plan-play');
+    const paused = await planState();
+    await sleep(300);
+    const stillPaused = await planState();
+    check(!paused.playing && stillPaused.t === paused.t,
+      `Pause stops the time (${paused.t.toFixed(3)} s, segment ${paused.segment})`);
+
+    // The slider, clicked in its middle (4 s), from the free approach (segment 0's button): the
+    // compliant segment that slides A on B, with its four contacts drawn.
+    await click('[data-segment="0"]');
+    const freeText = await segmentLabel();
+    const atZero = await planState();
+    check(atZero.t === 0 && atZero.segment === 0 && /^segment #0 of 5: free/.test(freeText),
+      'segment 0\'s button goes back to the start');
+    await click('#plan-slider');
+    await sleep(200);
+    const slid = await planState();
+    const compliantText = await segmentLabel();
+    const drawn = await run('return window.cfverifyViewer.contactCount();');
+    console.log(`slider: ${JSON.stringify(slid)}; ${compliantText.split('\n')[0]}`);
+    check(Math.abs(slid.t - 4) < 0.3 && slid.segment === 2 && slid.kind === 'compliant',
+      `clicking the slider's middle goes to ${slid.t.toFixed(3)} s, compliant segment ${slid.segment}`);
+    check(compliantText !== freeText && /^segment #2 of 5: compliant, join, state 0/.test(compliantText) &&
+      /keeps \{face-face/.test(compliantText), 'the segment text names the compliant segment, its source, CF and why');
+    check(slid.contacts === 4 && drawn === 4, `the compliant segment's contacts are drawn (${slid.contacts} in the data, ${drawn} drawn)`);
+    const planShot = analyse(await canvasImage(), { x: 0, y: 0, width: 1e6, height: 1e6 });
+    check(planShot.red > 20 && planShot.orange > 2000, `the 3-D view shows the robot and the contacts (${planShot.red} red pixels)`);
+    await screenshot('plan.png');
+
+    // A segment's button goes to its start; a free segment draws no contacts.
+    await click('[data-segment="4"]');
+    const atFour = await planState();
+    await click('#plan-next');
+    await click('#plan-next');
+    const inFour = await planState();
+    check(atFour.segment === 4 && Math.abs(atFour.t - 7) < 1e-6 && inFour.segment === 4 && inFour.kind === 'free' &&
+      inFour.contacts === 0 && inFour.t > atFour.t,
+      `segment 4's button and the frame steps show the free segment without contacts (${inFour.t.toFixed(3)} s)`);
+
+    // 5x: five plan seconds a second.
+    await click('[data-segment="0"]');
+    await click('[data-speed="5"]');
+    const fast0 = Date.now();
+    await click('#plan-play');
+    await sleep(600);
+    const fast = await planState();
+    const fast1 = Date.now();
+    if (fast.playing) await click('#plan-play');
+    check(fast.speed === 5 && fast.t > 2.5 * 0.6 && fast.t <= 5 * (fast1 - fast0) / 1000 + 0.1,
+      `at 5x the plan runs faster (${fast.t.toFixed(3)} s of plan in ${fast1 - fast0} ms)`);
+    await click('[data-speed="1"]');
+
+    // The graph still works: a node, then the plan again.
+    await click('[data-node="1"]');
+    const nodeOnPlan = await run(`return {selection: window.cfverifyViewer.selection, plan: window.cfverifyViewer.plan,
+      info: document.getElementById('info').textContent};`);
+    check(nodeOnPlan.selection.kind === 'node' && nodeOnPlan.selection.id === 1 && !nodeOnPlan.plan.playing &&
+      /^node 1/.test(nodeOnPlan.info), 'a node click on the plan page shows the node');
+    await click('#plan-play');
+    const backToPlan = await run('return window.cfverifyViewer.selection;');
+    await click('#plan-play');
+    check(backToPlan.kind === 'plan', 'Play shows the plan again');
+    const planErrors = await run('return window.cfverifyViewer.errors;');
+    check(planErrors.length === 0, `the plan page caught no error (${planErrors.join('; ')})`);
+
+    await readLog();
+    const errors = logs.filter((e) => e.level === 'SEVERE');
+    for (const e of logs) console.log(`browser log ${e.level}: ${e.message}`);
+    check(errors.length === 0, `the browser logged no error on either page (${errors.length} SEVERE entries)`);
+
     const failed = checks.filter((c) => !c.ok);
     console.log(`${checks.length - failed.length} passed, ${failed.length} failed`);
-    console.log(`screenshots: ${out}/node.png, configuration.png, arc.png, viewer.png, viewer-contacts.png`);
+    console.log(`screenshots: ${out}/node.png, configuration.png, arc.png, viewer.png, viewer-contacts.png, plan.png`);
     return failed.length ? 1 : 0;
   } finally {
     if (session) await request(port, 'DELETE', `/session/${session}`).catch(() => {});

@@ -631,8 +631,10 @@ Plan MakePlan(const verify::Problem& problem, const VerifyResult& result,
     seg.transient = run.transient;
     seg.first_row = plan.rows.empty() ? 0 : static_cast<int>(plan.rows.size()) - 1;
     seg.t_start = t_offset;
+    // The previous segment's last row is this one's first: the robot runs this one from it.
+    if (!plan.rows.empty()) plan.rows.back().segment = static_cast<int>(plan.segments.size());
     for (size_t i = 0; i < timed.size(); ++i) {
-      if (i == 0 && !plan.rows.empty()) continue;  // the previous segment's last row
+      if (i == 0 && !plan.rows.empty()) continue;
       plan.rows.push_back({t_offset + timed[i].t, timed[i].q, timed[i].qd, timed[i].qdd,
                            static_cast<int>(plan.segments.size())});
     }

@@ -189,9 +189,11 @@ TEST(PlanPeg, ReachesTheGoalAndReplaysIndependently) {
     // Rest to rest.
     EXPECT_EQ(rows[first].qd.norm(), 0.0) << "segment " << k;
     EXPECT_EQ(rows[last].qd.norm(), 0.0) << "segment " << k;
+    EXPECT_EQ(rows[first].segment, static_cast<int>(k)) << "segment " << k;
     for (int i = k == 0 ? first : first + 1; i <= last; ++i) {
       const Row& r = rows[i];
-      if (i < last) {
+      // A row's segment is the one the robot runs from it (the last row: the last segment).
+      if (i < last || k + 1 == segments.size()) {
         EXPECT_EQ(r.segment, static_cast<int>(k)) << "row " << i;
       }
       ASSERT_TRUE(robot.IsWithinLimits(r.q)) << "row " << i;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <utility>
@@ -157,6 +158,10 @@ std::string_view ViewerConfigOriginName(ViewerConfigOrigin origin) {
   return "own";
 }
 
+std::string_view ViewerSegmentKindName(ViewerSegmentKind kind) {
+  return kind == ViewerSegmentKind::kCompliant ? "compliant" : "free";
+}
+
 int MotionFrameLimit(const std::vector<int>& num_frames, int max_motion_frames,
                      int max_total_frames) {
   max_motion_frames = std::max(max_motion_frames, 2);
@@ -190,6 +195,86 @@ std::vector<int> SubsampleFrames(int num_frames, int max_frames) {
     const long long num = static_cast<long long>(k) * (num_frames - 1);
     kept.push_back(static_cast<int>((2 * num + (max_frames - 1)) / (2 * (max_frames - 1))));
   }
+  return kept;
+}
+
+std::vector<int> SubsamplePlanFrames(const ViewerPlan& plan, int max_frames) {
+  const int n = static_cast<int>(plan.frames.size());
+  std::vector<int> kept;
+  if (n == 0) return kept;
+  std::vector<double> t(n);
+  for (int k = 0; k < n; ++k) t[k] = plan.frames[k].t;
+  // The segments' frame ranges (one over every frame when there are none).
+  struct Range {
+    int first, last, interior;
+    double duration;
+  };
+  std::vector<Range> ranges;
+  if (plan.segments.empty()) {
+    ranges.push_back({0, n - 1, std::max(0, n - 2), t[n - 1] - t[0]});
+  }
+  for (const ViewerPlan::Segment& s : plan.segments) {
+    const int first = std::clamp(s.first_frame, 0, n - 1);
+    const int last = std::clamp(s.last_frame, first, n - 1);
+    ranges.push_back({first, last, std::max(0, last - first - 1), t[last] - t[first]});
+  }
+  std::set<int> ends;
+  long long interior = 0, timed_interior = 0;  // timed: in segments of positive duration
+  for (const Range& r : ranges) {
+    ends.insert(r.first);
+    ends.insert(r.last);
+    interior += r.interior;
+    if (r.duration > 0.0) timed_interior += r.interior;
+  }
+  const long long room = static_cast<long long>(max_frames) - static_cast<long long>(ends.size());
+  if (n <= max_frames || interior <= room) {
+    for (int k = 0; k < n; ++k) kept.push_back(k);
+    return kept;
+  }
+  // Interior frames of a range at `density` frames per second.
+  auto count = [](const Range& r, double density) {
+    if (r.duration <= 0.0) return 0;
+    return static_cast<int>(std::min<double>(r.interior, std::floor(density * r.duration)));
+  };
+  auto total = [&](double density) {
+    long long sum = 0;
+    for (const Range& r : ranges) sum += count(r, density);
+    return sum;
+  };
+  double density = std::numeric_limits<double>::infinity();
+  if (room <= 0) {
+    density = 0.0;
+  } else if (timed_interior > room) {
+    // total() grows with the density: the largest that fits, by bisection.
+    double lo = 0.0, hi = 1.0;
+    while (total(hi) <= room) hi *= 2.0;
+    for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (total(mid) <= room ? lo : hi) = mid;
+    }
+    density = lo;
+  }
+  kept.assign(ends.begin(), ends.end());
+  for (const Range& r : ranges) {
+    const int c = density == std::numeric_limits<double>::infinity()
+                      ? (r.duration > 0.0 ? r.interior : 0)
+                      : count(r, density);
+    // The frame nearest each of c times evenly spaced inside the range, strictly increasing
+    // (room is left for the ones after it).
+    int prev = r.first;
+    for (int j = 1; j <= c; ++j) {
+      const double target = t[r.first] + r.duration * j / (c + 1);
+      const int lo = prev + 1, hi = r.last - 1 - (c - j);
+      int k = static_cast<int>(std::lower_bound(t.begin() + lo, t.begin() + hi + 1, target) -
+                               t.begin());
+      if (k > hi || (k > lo && target - t[k - 1] <= t[k] - target)) --k;
+      k = std::clamp(k, lo, hi);
+      kept.push_back(k);
+      prev = k;
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
   return kept;
 }
 
@@ -435,11 +520,116 @@ json MotionsJson(const robot::RobotModel& model, const std::vector<ViewerMotion>
   return motions_json;
 }
 
+// Throws unless `plan` is valid (see BuildViewerData), naming what is wrong.
+void CheckPlan(const ViewerPlan& plan, const robot::RobotModel& model,
+               const std::set<int>& node_ids) {
+  auto fail = [](const std::string& what) {
+    throw Error(ErrorCode::kInvalidArgument, "viewer: the plan " + what);
+  };
+  const int n = static_cast<int>(plan.frames.size());
+  const int num_segments = static_cast<int>(plan.segments.size());
+  if (n == 0) fail("has no frames");
+  if (num_segments == 0) fail("has no segments");
+  for (int s = 0; s < num_segments; ++s) {
+    const ViewerPlan::Segment& seg = plan.segments[s];
+    const std::string what = StrCat("segment ", s);
+    const int expected_first = s == 0 ? 0 : plan.segments[s - 1].last_frame;
+    if (seg.first_frame != expected_first || seg.last_frame < seg.first_frame ||
+        seg.last_frame >= n || (s == num_segments - 1 && seg.last_frame != n - 1)) {
+      fail(StrCat("'s ", what, " runs from frame ", seg.first_frame, " to ", seg.last_frame,
+                  ": segments must cover frames 0 to ", n - 1,
+                  " end to end, each starting at the last frame of the one before"));
+    }
+    if (!std::isfinite(seg.t_start) || !std::isfinite(seg.t_end) || seg.t_end < seg.t_start) {
+      fail(StrCat("'s ", what, " has times ", seg.t_start, " to ", seg.t_end));
+    }
+    if (seg.node != -1) CheckNode(node_ids, seg.node, StrCat("the plan's ", what));
+    if (seg.arc_from != -1 || seg.arc_to != -1) {
+      CheckNode(node_ids, seg.arc_from, StrCat("the plan's ", what, " arc"));
+      CheckNode(node_ids, seg.arc_to, StrCat("the plan's ", what, " arc"));
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    const ViewerPlan::Frame& f = plan.frames[k];
+    if (!std::isfinite(f.t) || (k > 0 && f.t < plan.frames[k - 1].t)) {
+      fail(std::isfinite(f.t) ? StrCat("'s frame ", k, " has time ", f.t, ", before frame ", k - 1,
+                                       "'s ", plan.frames[k - 1].t)
+                              : StrCat("'s frame ", k, " has time ", f.t));
+    }
+    // Throws for a missing q too: a frame needs one.
+    model.CheckJointVector(f.q, StrCat("viewer: plan frame ", k, " q"));
+  }
+  for (int id : plan.states) CheckNode(node_ids, id, "the plan's states");
+  if (plan.goal != -1) CheckNode(node_ids, plan.goal, "the plan's goal");
+}
+
+// The plan's kept frames (SubsamplePlanFrames), posed, and its segments with their frame ranges
+// among the kept frames.
+json PlanJson(const ViewerPlan& plan, const ViewerOptions& options, Poser& posed) {
+  const std::vector<int> kept =
+      SubsamplePlanFrames(plan, options.max_plan_frames > 0 ? options.max_plan_frames : INT_MAX);
+  // A frame's contacts are computed when a segment that holds it is compliant. Its segment is
+  // the one run from it to the next frame (the last frame: the last segment).
+  std::vector<bool> compliant(plan.frames.size(), false);
+  std::vector<int> segment_of(plan.frames.size(), static_cast<int>(plan.segments.size()) - 1);
+  for (int s = static_cast<int>(plan.segments.size()) - 1; s >= 0; --s) {
+    const ViewerPlan::Segment& seg = plan.segments[s];
+    for (int k = seg.first_frame; k < seg.last_frame; ++k) segment_of[k] = s;
+    if (seg.kind != ViewerSegmentKind::kCompliant) continue;
+    for (int k = seg.first_frame; k <= seg.last_frame; ++k) compliant[k] = true;
+  }
+  const std::optional<std::vector<ViewerContact>> none = std::vector<ViewerContact>{};
+  json frames = json::array();
+  for (int k : kept) {
+    const ViewerPlan::Frame& f = plan.frames[k];
+    const std::string where = StrCat("viewer: plan frame ", k, " q");
+    json frame =
+        posed.State(f.q, std::nullopt, (f.contacts || compliant[k]) ? f.contacts : none, where);
+    frame["row"] = k;
+    frame["t"] = Round(f.t, 1e9);
+    frame["segment"] = segment_of[k];
+    frames.push_back(std::move(frame));
+  }
+  auto kept_index = [&](int k) {
+    return static_cast<int>(std::lower_bound(kept.begin(), kept.end(), k) - kept.begin());
+  };
+  json segments = json::array();
+  for (const ViewerPlan::Segment& seg : plan.segments) {
+    segments.push_back({{"kind", ViewerSegmentKindName(seg.kind)},
+                        {"source", seg.source},
+                        {"cf", seg.cf},
+                        {"why", seg.why},
+                        {"node", seg.node == -1 ? json(nullptr) : json(seg.node)},
+                        {"arc", seg.arc_from == -1 && seg.arc_to == -1
+                                    ? json(nullptr)
+                                    : json{{"from", seg.arc_from}, {"to", seg.arc_to}}},
+                        {"first_frame", kept_index(seg.first_frame)},
+                        {"last_frame", kept_index(seg.last_frame)},
+                        {"first_row", seg.first_frame},
+                        {"last_row", seg.last_frame},
+                        {"t_start", Round(seg.t_start, 1e9)},
+                        {"t_end", Round(seg.t_end, 1e9)}});
+  }
+  return {{"num_rows", plan.frames.size()},
+          {"duration", Round(plan.frames.back().t, 1e9)},
+          {"states", plan.states},
+          {"goal", plan.goal == -1 ? json(nullptr) : json(plan.goal)},
+          {"segments", std::move(segments)},
+          {"frames", std::move(frames)}};
+}
+
 }  // namespace
 
 json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                      const std::vector<ViewerState>& states,
                      const std::vector<ViewerMotion>& motions, const ViewerOptions& options) {
+  return BuildViewerData(scene, graph, states, motions, nullptr, options);
+}
+
+json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
+                     const std::vector<ViewerState>& states,
+                     const std::vector<ViewerMotion>& motions, const ViewerPlan* plan,
+                     const ViewerOptions& options) {
   if (scene.robot == nullptr) {
     throw Error(ErrorCode::kInvalidArgument, "viewer: the scene has no robot");
   }
@@ -482,6 +672,10 @@ json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                {"robot", std::move(robot_json)},   {"meshes", std::move(meshes)},
                {"bodies", std::move(bodies)},      {"graph", std::move(graph_json)},
                {"states", std::move(states_json)}, {"motions", json::array()}};
+  if (plan != nullptr) {
+    CheckPlan(*plan, model, node_ids);
+    data["plan"] = PlanJson(*plan, options, posed);
+  }
   const long long fixed_bytes =
       options.max_data_bytes > 0 ? static_cast<long long>(data.dump().size()) : 0;
   data["motions"] = MotionsJson(model, motions, options, fixed_bytes, posed);

@@ -128,6 +128,37 @@ struct ViewerMotion {
   std::vector<ViewerFrame> frames;  // every step; subsampled when written
 };
 
+// An assembly plan (docs/plan.md) as the page plays it: one timed joint trajectory cut into
+// segments, free or compliant. Segments share their boundary frames: segment k + 1's first
+// frame is segment k's last, the first segment starts at frame 0 and the last ends at the last
+// frame. Frames are posed by forward kinematics like a motion's; the contacts of the frames of
+// compliant segments (a boundary frame counts when either of its segments is compliant) are
+// computed from A's pose when not given, those of free segments are empty.
+enum class ViewerSegmentKind { kFree, kCompliant };
+std::string_view ViewerSegmentKindName(ViewerSegmentKind kind);  // "free", "compliant"
+
+struct ViewerPlan {
+  struct Segment {
+    ViewerSegmentKind kind = ViewerSegmentKind::kFree;
+    std::string source;  // where its motion comes from: "approach", "join", "arc", "arc_reversed"
+    std::string cf;      // the CF it keeps or makes, as text ("" : none)
+    std::string why;     // one line: why this kind
+    int node = -1;       // the node id of the state it is in or ends in (-1: none)
+    int arc_from = -1, arc_to = -1;       // the arc whose witness it runs (-1: none)
+    int first_frame = 0, last_frame = 0;  // into `frames`, inclusive
+    double t_start = 0.0, t_end = 0.0;    // s
+  };
+  struct Frame {
+    double t = 0.0;  // s, non-decreasing
+    Eigen::VectorXd q;
+    std::optional<std::vector<ViewerContact>> contacts;  // nullopt: see above
+  };
+  std::vector<Segment> segments;
+  std::vector<Frame> frames;  // every row of the trajectory; subsampled when written
+  std::vector<int> states;    // the node ids of the states passed, in order
+  int goal = -1;              // the goal state's node id (-1: none)
+};
+
 struct ViewerOptions {
   int max_motion_frames = 300;  // longer motions are subsampled (first and last always kept)
   // Large graphs: a target for the size of the data document (its JSON text, bytes; the page
@@ -143,6 +174,10 @@ struct ViewerOptions {
   // budget is exceeded when it is below two per motion.
   int max_total_frames = 0;
   int shape_segments = 32;  // tessellation of cylinders and spheres (robot::ShapeMeshOptions)
+  // A plan's frames are subsampled to at most this many (SubsamplePlanFrames; every segment's
+  // first and last frame is kept, so a plan of more segments goes over it; <= 0: no limit). The
+  // plan is always written whole: the motions share what max_data_bytes leaves after it.
+  int max_plan_frames = 1500;
 };
 
 // The frame indices kept when `num_frames` frames are cut down to at most `max_frames`
@@ -156,6 +191,13 @@ std::vector<int> SubsampleFrames(int num_frames, int max_frames);
 int MotionFrameLimit(const std::vector<int>& num_frames, int max_motion_frames,
                      int max_total_frames);
 
+// The frame indices of `plan` kept within `max_frames`: every segment's first and last frame,
+// and within each segment frames evenly spaced in time (the nearest ones), at one density
+// (frames per second) for every segment, the largest that fits; a segment with fewer frames
+// keeps them all. Strictly increasing; every frame when the plan has at most max_frames. The
+// plan must be valid (BuildViewerData's checks).
+std::vector<int> SubsamplePlanFrames(const ViewerPlan& plan, int max_frames);
+
 // The data document (docs/viewer.md). Throws Error(kInvalidArgument) on a missing robot, a
 // joint vector of the wrong size or not finite (naming the node, configuration, or motion and
 // frame), duplicate body names, a state or motion naming no node, an arc whose ends are not
@@ -163,6 +205,16 @@ int MotionFrameLimit(const std::vector<int>& num_frames, int max_motion_frames,
 nlohmann::json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
                                const std::vector<ViewerState>& states,
                                const std::vector<ViewerMotion>& motions,
+                               const ViewerOptions& options = {});
+
+// The same with an assembly plan to play (nullptr: none): the document's "plan". Also throws
+// Error(kInvalidArgument) on a plan without frames or segments, segments that do not cover its
+// frames end to end (sharing their boundary frames), segment or frame times that are not
+// finite or go back, a frame's joint vector of the wrong size or not finite (naming the frame),
+// or a state, goal, segment node or arc that names no node.
+nlohmann::json BuildViewerData(const ViewerScene& scene, const ViewerGraph& graph,
+                               const std::vector<ViewerState>& states,
+                               const std::vector<ViewerMotion>& motions, const ViewerPlan* plan,
                                const ViewerOptions& options = {});
 
 // The whole page: the HTML template with the bundled script (three.js and the viewer's code)

@@ -1,8 +1,10 @@
 #include "cfverify/viewer/viewer_data.h"
 
 #include <unistd.h>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cfverify/common/error.h"
+#include "cfverify/contact/contact_detector.h"
 #include "cfverify/robot/kinematics.h"
 #include "cfverify/viewer/test_scene.h"
 
@@ -444,6 +447,382 @@ TEST(ViewerDataTest, RejectsBadInput) {
   empty_q.to = 0;
   empty_q.frames.emplace_back();
   EXPECT_THROW(BuildViewerData(scene, graph, {}, {empty_q}), Error);
+}
+
+// ---- The plan ----
+
+// A plan over the test scene (test data): a free segment of 900 rows from configuration 1 of
+// node 0 to its configuration 0 (A on B's top all along: its contacts are not drawn), then A
+// slid 4 cm along x on B's top (121 rows, compliant, labelled as arc 0 -> 1) and slid back at a
+// time law that slows down (121 rows, compliant). Every frame of the compliant segments has A
+// face-face on B (inverse kinematics of each row).
+ViewerPlan TestPlan() {
+  const testing::TestScene& t = Scene();
+  ViewerPlan plan;
+  const Eigen::VectorXd& q_a = t.states[0].configurations[1].q;
+  const Eigen::VectorXd& q_b = t.node_q[0];
+  ViewerPlan::Segment free;
+  free.kind = ViewerSegmentKind::kFree;
+  free.source = "approach";
+  free.why = "test data";
+  free.node = 0;
+  free.first_frame = 0;
+  free.last_frame = 899;
+  free.t_start = 0.0;
+  free.t_end = 2.0;
+  for (int k = 0; k < 900; ++k) {
+    const double s = k / 899.0;
+    plan.frames.push_back({2.0 * s, (1.0 - s) * q_a + s * q_b, std::nullopt});
+  }
+  plan.segments.push_back(free);
+  // The slide: 121 joint vectors from q_b, A k / 3000 m along x.
+  robot::RobotWorkspace ws(t.robot);
+  const Pose X_flat = robot::ForwardKinematics(t.robot, ws, q_b, t.scene.X_tip_A);
+  std::vector<Eigen::VectorXd> slide = {q_b};
+  for (int k = 1; k <= 120; ++k) {
+    slide.push_back(testing::SolveFor(t, Pose(Eigen::Translation3d(k / 3000.0, 0.0, 0.0)) * X_flat,
+                                      slide.back()));
+  }
+  ViewerPlan::Segment arc;
+  arc.kind = ViewerSegmentKind::kCompliant;
+  arc.source = "arc";
+  arc.cf = t.graph.nodes[1].cf;
+  arc.why = "makes " + arc.cf;
+  arc.node = 1;
+  arc.arc_from = 0;
+  arc.arc_to = 1;
+  arc.first_frame = 899;
+  arc.last_frame = 1019;
+  arc.t_start = 2.0;
+  arc.t_end = 3.0;
+  for (int k = 1; k <= 120; ++k) {
+    plan.frames.push_back({2.0 + k / 120.0, slide[k], std::nullopt});
+  }
+  plan.segments.push_back(arc);
+  ViewerPlan::Segment back = arc;
+  back.source = "arc_reversed";
+  back.cf = t.graph.nodes[0].cf;
+  back.why = "makes " + back.cf;
+  back.node = 0;
+  back.first_frame = 1019;
+  back.last_frame = 1139;
+  back.t_start = 3.0;
+  back.t_end = 3.5;
+  for (int k = 1; k <= 120; ++k) {
+    const double u = k / 120.0;
+    plan.frames.push_back({3.0 + 0.5 * std::sqrt(u), slide[120 - k], std::nullopt});
+  }
+  plan.segments.push_back(back);
+  plan.states = {0, 1, 0};
+  plan.goal = 0;
+  return plan;
+}
+
+json PlanData(const ViewerPlan& plan, const ViewerOptions& options = {}) {
+  return BuildViewerData(Scene().scene, Scene().graph, Scene().states, Scene().motions, &plan,
+                         options);
+}
+
+// The segment run from frame k to the next (the last frame: the last segment).
+int SegmentOf(const json& segments, int k) {
+  for (size_t s = 0; s < segments.size(); ++s) {
+    if (k < segments[s]["last_frame"].get<int>()) return static_cast<int>(s);
+  }
+  return static_cast<int>(segments.size()) - 1;
+}
+
+TEST(ViewerPlanTest, NoPlanNoKey) {
+  EXPECT_FALSE(Data().contains("plan"));
+  const json data =
+      BuildViewerData(Scene().scene, Scene().graph, Scene().states, Scene().motions, nullptr);
+  EXPECT_EQ(data, Data());
+}
+
+// Within the budget every row is a frame, posed by forward kinematics, with its time, its row
+// and its segment; segments name their rows and kept frames.
+TEST(ViewerPlanTest, FramesArePosedByForwardKinematics) {
+  const ViewerPlan input = TestPlan();
+  const json plan = PlanData(input)["plan"];
+  ASSERT_TRUE(plan.is_object());
+  EXPECT_EQ(plan["num_rows"], 1140);
+  EXPECT_DOUBLE_EQ(plan["duration"].get<double>(), 3.5);
+  EXPECT_EQ(plan["states"], (json{0, 1, 0}));
+  EXPECT_EQ(plan["goal"], 0);
+  const json& frames = plan["frames"];
+  ASSERT_EQ(frames.size(), 1140u);  // 1140 <= 1500: every row
+  const robot::RobotModel& model = Scene().robot;
+  robot::RobotWorkspace ws(model);
+  for (int k = 0; k < 1140; k += 37) {
+    const json& f = frames[k];
+    EXPECT_EQ(f["row"], k);
+    EXPECT_NEAR(f["t"].get<double>(), input.frames[k].t, 1e-9);
+    const Eigen::VectorXd& q = input.frames[k].q;
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(f["q"][i].get<double>(), q[i], 1e-8);
+    ExpectNearPose(PoseOf(f["bodies"]["A"]),
+                   robot::ForwardKinematics(model, ws, q, Scene().scene.X_tip_A),
+                   "frame " + std::to_string(k));
+    ExpectNearPose(PoseOf(f["bodies"]["link_4"]),
+                   robot::ComputeLinkPoses(model, ws, q)[model.FindLink("link_4")],
+                   "frame " + std::to_string(k));
+  }
+  const json& segments = plan["segments"];
+  ASSERT_EQ(segments.size(), 3u);
+  EXPECT_EQ(segments[0]["kind"], "free");
+  EXPECT_EQ(segments[0]["source"], "approach");
+  EXPECT_EQ(segments[0]["cf"], "");
+  EXPECT_TRUE(segments[0]["arc"].is_null());
+  EXPECT_EQ(segments[1]["kind"], "compliant");
+  EXPECT_EQ(segments[1]["arc"], (json{{"from", 0}, {"to", 1}}));
+  EXPECT_EQ(segments[1]["why"], "makes " + Scene().graph.nodes[1].cf);
+  EXPECT_EQ(segments[2]["source"], "arc_reversed");
+  EXPECT_EQ(segments[2]["node"], 0);
+  for (size_t s = 0; s < 3; ++s) {
+    EXPECT_EQ(segments[s]["first_frame"], input.segments[s].first_frame);
+    EXPECT_EQ(segments[s]["last_frame"], input.segments[s].last_frame);
+    EXPECT_EQ(segments[s]["first_row"], input.segments[s].first_frame);
+    EXPECT_EQ(segments[s]["last_row"], input.segments[s].last_frame);
+    EXPECT_DOUBLE_EQ(segments[s]["t_start"].get<double>(), input.segments[s].t_start);
+    EXPECT_DOUBLE_EQ(segments[s]["t_end"].get<double>(), input.segments[s].t_end);
+  }
+  // A frame's segment is the one run from it; a boundary frame starts the next segment.
+  EXPECT_EQ(frames[0]["segment"], 0);
+  EXPECT_EQ(frames[898]["segment"], 0);
+  EXPECT_EQ(frames[899]["segment"], 1);
+  EXPECT_EQ(frames[1019]["segment"], 2);
+  EXPECT_EQ(frames[1139]["segment"], 2);
+  // Deterministic.
+  EXPECT_EQ(PlanData(input)["plan"], plan);
+}
+
+// Over the budget: every segment's first and last row, the rest evenly in time at one density.
+TEST(ViewerPlanTest, FramesAreSubsampledWithinTheBudget) {
+  const ViewerPlan input = TestPlan();
+  ViewerOptions options;
+  options.max_plan_frames = 200;
+  const json plan = PlanData(input, options)["plan"];
+  const json& frames = plan["frames"];
+  const json& segments = plan["segments"];
+  EXPECT_LE(frames.size(), 200u);
+  EXPECT_GE(frames.size(), 195u);
+  EXPECT_EQ(plan["num_rows"], 1140);
+  EXPECT_EQ(frames.front()["row"], 0);
+  EXPECT_EQ(frames.back()["row"], 1139);
+  for (size_t k = 1; k < frames.size(); ++k) {
+    EXPECT_LT(frames[k - 1]["row"].get<int>(), frames[k]["row"].get<int>());
+    EXPECT_LE(frames[k - 1]["t"].get<double>(), frames[k]["t"].get<double>());
+  }
+  ASSERT_EQ(segments.size(), 3u);
+  EXPECT_EQ(segments[0]["first_frame"], 0);
+  EXPECT_EQ(segments.back()["last_frame"].get<size_t>(), frames.size() - 1);
+  std::vector<double> density;
+  for (size_t s = 0; s < 3; ++s) {
+    const int first = segments[s]["first_frame"].get<int>();
+    const int last = segments[s]["last_frame"].get<int>();
+    // Segments meet at shared frames, at their first and last rows.
+    if (s > 0) {
+      EXPECT_EQ(first, segments[s - 1]["last_frame"].get<int>());
+    }
+    EXPECT_EQ(frames[first]["row"], input.segments[s].first_frame) << s;
+    EXPECT_EQ(frames[last]["row"], input.segments[s].last_frame) << s;
+    for (int k = first; k <= last; ++k) {
+      EXPECT_EQ(frames[k]["segment"], SegmentOf(segments, k)) << k;
+    }
+    // Evenly in time: no gap longer than the segment's mean by more than the rows' spacing
+    // allows, also where the rows' times are not even (the last segment's).
+    const double duration = input.segments[s].t_end - input.segments[s].t_start;
+    const double mean = duration / (last - first);
+    double row_gap = 0.0;
+    for (int r = input.segments[s].first_frame + 1; r <= input.segments[s].last_frame; ++r) {
+      row_gap = std::max(row_gap, input.frames[r].t - input.frames[r - 1].t);
+    }
+    for (int k = first + 1; k <= last; ++k) {
+      const double gap = frames[k]["t"].get<double>() - frames[k - 1]["t"].get<double>();
+      EXPECT_LE(gap, mean + 2.0 * row_gap) << "segment " << s << " frame " << k;
+    }
+    density.push_back((last - first - 1) / duration);
+  }
+  // One density (frames per second) for every segment.
+  EXPECT_NEAR(density[1], density[0], 2.5);
+  EXPECT_NEAR(density[2], density[0], 2.5);
+}
+
+TEST(ViewerPlanTest, SubsampleKeepsShortSegmentsAndEveryEnd) {
+  ViewerPlan plan;
+  auto add = [&](int rows, double duration, bool quadratic) {
+    ViewerPlan::Segment seg;
+    const double t0 = plan.frames.empty() ? 0.0 : plan.frames.back().t;
+    seg.first_frame = plan.frames.empty() ? 0 : static_cast<int>(plan.frames.size()) - 1;
+    for (int i = plan.frames.empty() ? 0 : 1; i <= rows; ++i) {
+      const double u = static_cast<double>(i) / rows;
+      plan.frames.push_back({t0 + duration * (quadratic ? u * u : u), {}, std::nullopt});
+    }
+    seg.last_frame = static_cast<int>(plan.frames.size()) - 1;
+    plan.segments.push_back(seg);
+  };
+  add(1000, 1.0, false);
+  add(3, 5.0, false);  // long and few rows: all kept
+  add(5000, 10.0, true);
+  add(1, 0.0, false);  // no duration: its ends only
+  add(2000, 4.0, false);
+  const int n = static_cast<int>(plan.frames.size());
+  const std::vector<int> kept = SubsamplePlanFrames(plan, 500);
+  EXPECT_LE(kept.size(), 500u);
+  EXPECT_GE(kept.size(), 490u);
+  for (size_t i = 1; i < kept.size(); ++i) EXPECT_LT(kept[i - 1], kept[i]);
+  const std::set<int> set(kept.begin(), kept.end());
+  for (const ViewerPlan::Segment& seg : plan.segments) {
+    EXPECT_TRUE(set.contains(seg.first_frame)) << seg.first_frame;
+    EXPECT_TRUE(set.contains(seg.last_frame)) << seg.last_frame;
+  }
+  for (int k = plan.segments[1].first_frame; k <= plan.segments[1].last_frame; ++k) {
+    EXPECT_TRUE(set.contains(k)) << k;
+  }
+  // The density: about (500 - 6 - 2) / 15 frames per second in the long segments.
+  auto kept_in = [&](int s) {
+    int count = 0;
+    for (int k : kept) count += k > plan.segments[s].first_frame && k < plan.segments[s].last_frame;
+    return count;
+  };
+  EXPECT_NEAR(kept_in(0) / 1.0, kept_in(2) / 10.0, 1.5);
+  EXPECT_NEAR(kept_in(4) / 4.0, kept_in(2) / 10.0, 1.5);
+  // The quadratic time law: kept frames evenly in time, not in rows.
+  double max_gap = 0.0;
+  int previous = plan.segments[2].first_frame;
+  for (int k : kept) {
+    if (k <= plan.segments[2].first_frame || k > plan.segments[2].last_frame) continue;
+    max_gap = std::max(max_gap, plan.frames[k].t - plan.frames[previous].t);
+    previous = k;
+  }
+  EXPECT_LT(max_gap, 1.5 * 10.0 / (kept_in(2) + 1));
+  // Room for everything: every frame; no room: the ends only.
+  EXPECT_EQ(SubsamplePlanFrames(plan, n).size(), static_cast<size_t>(n));
+  const std::vector<int> ends = SubsamplePlanFrames(plan, 3);
+  EXPECT_EQ(ends.size(), 6u);  // 5 segments: 6 distinct ends, over the budget
+  EXPECT_EQ(ends.front(), 0);
+  EXPECT_EQ(ends.back(), n - 1);
+}
+
+// Contacts are drawn on the frames of compliant segments only (computed at A's pose), never on
+// a free segment's, though A rests on B there.
+TEST(ViewerPlanTest, ContactsOnlyOnCompliantFrames) {
+  ViewerPlan input = TestPlan();
+  const json plan = PlanData(input)["plan"];
+  const json& frames = plan["frames"];
+  const testing::TestScene& t = Scene();
+  robot::RobotWorkspace ws(t.robot);
+  int compliant_with_contacts = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const bool compliant = k >= 899;  // the boundary frame 899 ends the free segment
+    const Pose X_base_A = robot::ForwardKinematics(t.robot, ws, input.frames[k].q, t.scene.X_tip_A);
+    const size_t found =
+        contact::DetectContacts(*t.contact_A, *t.contact_B, X_base_A, t.scene.X_base_B).ecs.size();
+    if (compliant) {
+      EXPECT_EQ(found, 4u) << k;  // face-face all along
+      EXPECT_EQ(frames[k]["contacts"].size(), found) << k;
+      compliant_with_contacts += found > 0;
+    } else {
+      EXPECT_TRUE(frames[k]["contacts"].empty()) << k;
+    }
+  }
+  EXPECT_EQ(compliant_with_contacts, 241);
+  // The free segment's ends hold A on B: the contacts are there, not drawn.
+  const Pose X_0 = robot::ForwardKinematics(t.robot, ws, input.frames[0].q, t.scene.X_tip_A);
+  EXPECT_EQ(contact::DetectContacts(*t.contact_A, *t.contact_B, X_0, t.scene.X_base_B).ecs.size(),
+            4u);
+  EXPECT_EQ(frames[899]["contacts"].size(), 4u);  // the boundary: the compliant segment's start
+  // Contacts given are written as given, on any frame.
+  input.frames[5].contacts =
+      std::vector<ViewerContact>{{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d::UnitX()}};
+  input.frames[1000].contacts = std::vector<ViewerContact>{};
+  const json given = PlanData(input)["plan"]["frames"];
+  ASSERT_EQ(given[5]["contacts"].size(), 1u);
+  EXPECT_EQ(given[5]["contacts"][0]["normal"], (json{1.0, 0.0, 0.0}));
+  EXPECT_TRUE(given[1000]["contacts"].empty());
+}
+
+// The plan is written whole: the motions share what the size target leaves after it.
+TEST(ViewerPlanTest, SizeTargetCutsTheMotionsNotThePlan) {
+  ViewerOptions options;
+  options.max_data_bytes = 1000;
+  const json data = PlanData(TestPlan(), options);
+  EXPECT_EQ(data["plan"]["frames"].size(), 1140u);
+  for (const json& m : data["motions"]) EXPECT_EQ(m["frames"].size(), 2u);
+}
+
+TEST(ViewerPlanTest, RejectsBadPlans) {
+  const ViewerPlan good = TestPlan();
+  ASSERT_NO_THROW(PlanData(good));
+  auto expect_error = [](const ViewerPlan& plan, const std::string& part) {
+    try {
+      PlanData(plan);
+      ADD_FAILURE() << "no throw: " << part;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidArgument) << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  ViewerPlan p = good;
+  p.frames.clear();
+  expect_error(p, "no frames");
+  p = good;
+  p.segments.clear();
+  expect_error(p, "no segments");
+  p = good;
+  p.segments[0].first_frame = 1;
+  expect_error(p, "segment 0 runs from frame 1");
+  p = good;
+  p.segments[1].first_frame = 900;  // a gap after segment 0
+  expect_error(p, "segment 1 runs from frame 900");
+  p = good;
+  p.segments[2].last_frame = 1138;  // the last frame in none
+  expect_error(p, "segment 2 runs from frame 1019 to 1138");
+  p = good;
+  p.segments[2].last_frame = 1140;
+  expect_error(p, "segment 2");
+  p = good;
+  p.segments[1].last_frame = 800;  // ends before it starts
+  p.segments[2].first_frame = 800;
+  expect_error(p, "segment 1");
+  p = good;
+  p.segments[1].t_end = std::nan("");
+  expect_error(p, "segment 1 has times");
+  p = good;
+  p.frames[500].t = 0.1;
+  expect_error(p, "frame 500 has time");
+  p = good;
+  p.frames[0].t = std::numeric_limits<double>::infinity();
+  expect_error(p, "frame 0 has time");
+  p = good;
+  p.frames[7].q = Eigen::VectorXd::Zero(5);
+  expect_error(p, "plan frame 7");
+  p = good;
+  p.frames[8].q.resize(0);
+  expect_error(p, "plan frame 8");
+  p = good;
+  p.frames[9].q[2] = std::nan("");
+  expect_error(p, "plan frame 9");
+  p = good;
+  p.states = {0, 9};
+  expect_error(p, "the plan's states names no node 9");
+  p = good;
+  p.goal = 7;
+  expect_error(p, "the plan's goal names no node 7");
+  p = good;
+  p.segments[1].node = 5;
+  expect_error(p, "segment 1 names no node 5");
+  p = good;
+  p.segments[1].arc_to = -1;
+  expect_error(p, "segment 1 arc names no node -1");
+  p = good;
+  p.goal = -1;  // none
+  EXPECT_TRUE(PlanData(p)["plan"]["goal"].is_null());
+}
+
+TEST(ViewerPlanTest, ThePagePlaysThePlan) {
+  const ViewerPlan plan = TestPlan();
+  const std::string html = ViewerHtml(PlanData(plan));
+  EXPECT_NE(html.find("id=\"plan-panel\""), std::string::npos);
+  EXPECT_NE(html.find("\"plan\":{"), std::string::npos);
 }
 
 // The page: template + data + script; nothing in the data closes its <script> element.

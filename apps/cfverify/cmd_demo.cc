@@ -1,7 +1,8 @@
 // cfverify demo [-o OUTDIR]: runs the bundled scenarios end to end with no other argument:
 // for each, the contact state graph is read (or generated), every node and arc is verified for
 // the Kuka 361 holding A, and the result directory is written to OUTDIR/NAME
-// (docs/verification.md). Says where its output is.
+// (docs/verification.md); a scenario with a plan section gets its assembly plan in
+// OUTDIR/NAME/plan (docs/plan.md). Says where its output is.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "cfverify/common/data_dir.h"
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/plan/plan.h"
 #include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 #include "cli.h"
@@ -120,7 +122,30 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       log << "  wrote " << (out / "result.json").string() << ", " << (out / "graph.svg").string()
           << ", " << c.feasible_arcs << " witness motions in " << (out / "arcs").string()
           << "\n  open " << (out / "viewer.html").string() << " in a browser to see them\n";
+      // The assembly plan, for a scenario that says what to plan (docs/plan.md).
+      nlohmann::json plan_doc;
+      if (l.scenario.plan) {
+        const robot::CollisionScene scene =
+            plan::MakePlanningScene(*l.models.held, l.models.obstacles);
+        const plan::Plan p =
+            plan::MakePlan(l.problem(), result, scene,
+                           plan::MakePlanRequest(*l.scenario.plan, *l.models.robot, l.graph));
+        const fs::path plan_out = out / "plan";
+        plan::WritePlanDirectory(plan_out, p, result,
+                                 {{"viewer.html", PlanViewerHtml(l, result, p)}});
+        log << "  plan: home";
+        for (const int i : p.states) log << " -> " << result.nodes[i].id;
+        log << " (the goal " << result.nodes[p.goal].cf.ToString() << "), " << p.segments.size()
+            << " segments, " << p.duration << " s\n  wrote "
+            << (plan_out / "trajectory.csv").string() << "; open "
+            << (plan_out / "viewer.html").string() << " to play it\n";
+        plan_doc = {{"output", plan_out.string()},
+                    {"goal", result.nodes[p.goal].id},
+                    {"segments", p.segments.size()},
+                    {"duration", p.duration}};
+      }
       doc["scenarios"].push_back({{"name", s.name},
+                                  {"plan", plan_doc},
                                   {"output", out.string()},
                                   {"nodes", c.nodes},
                                   {"feasible_nodes", c.feasible_nodes},

@@ -174,6 +174,7 @@ expect plan_ros_layout 0 'time_from_start: \{sec: [0-9]+, nanosec: [0-9]+\}' -- 
   tail -n 1 "$tmp/plan/joint_trajectory.yaml"
 expect plan_goal_by_cf 0 '\(goal \{face-face\(f4,f7\) face-face\(f5,f8\)\}, configuration 0\)' -- \
   "$bin" plan "$pegs" -o "$tmp/plan_cf" --goal '{face-face(f5,f8) face-face(f4,f7)}'
+expect plan_threads_identical 0 '^same$' -- bash -c "'$bin' plan '$pegs' -o '$tmp/plan_t1' --threads 1 2>/dev/null && cmp -s '$tmp/plan/trajectory.csv' '$tmp/plan_t1/trajectory.csv' && cmp -s '$tmp/plan/plan.json' '$tmp/plan_t1/plan.json' && echo same"
 expect plan_goal_unknown nonzero 'plan.goal \(--goal\): the graph has no state 999' -- \
   "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal 999
 expect plan_goal_unknown_code 0 '^8$' -- bash -c "'$bin' plan '$pegs' -o '$tmp/plan_bad' --goal 999 >/dev/null 2>&1; echo \$?"

@@ -31,23 +31,12 @@ using robot::CollisionScene;
 using robot::CollisionSceneSpec;
 using robot::CollisionWorkspace;
 using robot::ObjectShape;
+using robot::testing::At;
 using robot::testing::Kuka361;
+using robot::testing::Q;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
-
-Eigen::VectorXd Q(std::initializer_list<double> values) {
-  Eigen::VectorXd q(values.size());
-  int i = 0;
-  for (double v : values) q[i++] = v;
-  return q;
-}
-
-Pose At(const Vector3d& p) {
-  Pose X = Pose::Identity();
-  X.translation() = p;
-  return X;
-}
 
 // Kuka 361 holding a 6 x 6 x 10 cm box A on its flange (its bottom face on the flange, 4.5 cm
 // above the wrist sphere), A checked against every obstacle.

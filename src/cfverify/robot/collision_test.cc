@@ -21,22 +21,11 @@ namespace cfverify::robot {
 namespace {
 
 using Eigen::Vector3d;
+using testing::At;
 using ::testing::HasSubstr;
 using testing::Kr16;
 using testing::Kuka361;
-
-Eigen::VectorXd Q(std::initializer_list<double> values) {
-  Eigen::VectorXd q(values.size());
-  int i = 0;
-  for (double v : values) q[i++] = v;
-  return q;
-}
-
-Pose At(const Vector3d& p) {
-  Pose X = Pose::Identity();
-  X.translation() = p;
-  return X;
-}
+using testing::Q;
 
 bool HasPair(const std::vector<BodyPair>& pairs, std::string_view a, std::string_view b) {
   return std::any_of(pairs.begin(), pairs.end(), [&](const BodyPair& p) {

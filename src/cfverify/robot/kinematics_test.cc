@@ -21,18 +21,12 @@ using Eigen::Vector3d;
 using ::testing::HasSubstr;
 using testing::Kr16;
 using testing::Kuka361;
+using testing::Q;
 using testing::RandomJointVector;
 
 Matrix3d Rx(double a) { return AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
 Matrix3d Ry(double a) { return AngleAxisd(a, Vector3d::UnitY()).toRotationMatrix(); }
 Matrix3d Rz(double a) { return AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
-
-Eigen::VectorXd Q(std::initializer_list<double> values) {
-  Eigen::VectorXd q(values.size());
-  int i = 0;
-  for (double v : values) q[i++] = v;
-  return q;
-}
 
 // --- Kuka 361: the wrist-centre formula of docs/design.md section 7 ----------------------------
 

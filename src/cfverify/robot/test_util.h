@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "cfverify/common/data_dir.h"
+#include "cfverify/common/pose.h"
 #include "cfverify/robot/robot_model.h"
 
 namespace cfverify::robot::testing {
@@ -36,6 +38,21 @@ inline std::string ReadFile(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+// A joint vector from its values: Q({0, 0.5, 1}).
+inline Eigen::VectorXd Q(std::initializer_list<double> values) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(values.size()));
+  int i = 0;
+  for (double v : values) q[i++] = v;
+  return q;
+}
+
+// A pure translation.
+inline Pose At(const Eigen::Vector3d& p) {
+  Pose X = Pose::Identity();
+  X.translation() = p;
+  return X;
 }
 
 // Uniform in [lower + margin, upper - margin] per joint; continuous joints in [-pi, pi).

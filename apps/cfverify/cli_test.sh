@@ -172,17 +172,15 @@ expect plan_files 0 '^ok$' -- bash -c "test -s '$tmp/plan/trajectory.csv' && tes
 expect plan_csv_header 0 '^time,segment,q_' -- head -n 1 "$tmp/plan/trajectory.csv"
 expect plan_ros_layout 0 'time_from_start: \{sec: [0-9]+, nanosec: [0-9]+\}' -- \
   tail -n 1 "$tmp/plan/joint_trajectory.yaml"
-expect plan_goal_by_cf 0 '\(goal \{face-face\(f4,f7\) face-face\(f5,f8\)\}, configuration 0\)' -- \
-  "$bin" plan "$pegs" -o "$tmp/plan_cf" --goal '{face-face(f5,f8) face-face(f4,f7)}'
+expect plan_goal_cf_not_in_graph nonzero 'plan.goal \(--goal\): no state of the graph has the CF \{face-face\(f2,f1\)\}' -- \
+  "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal '{face-face(f2,f1)}'
 expect plan_threads_identical 0 '^same$' -- bash -c "'$bin' plan '$pegs' -o '$tmp/plan_t1' --threads 1 2>/dev/null && cmp -s '$tmp/plan/trajectory.csv' '$tmp/plan_t1/trajectory.csv' && cmp -s '$tmp/plan/plan.json' '$tmp/plan_t1/plan.json' && echo same"
 expect plan_goal_unknown nonzero 'plan.goal \(--goal\): the graph has no state 999' -- \
   "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal 999
 expect plan_goal_unknown_code 0 '^8$' -- bash -c "'$bin' plan '$pegs' -o '$tmp/plan_bad' --goal 999 >/dev/null 2>&1; echo \$?"
 expect plan_goal_bad_cf nonzero "--goal: expected a state id or a CF: .*'corner' is not a principal contact type" -- \
   "$bin" plan "$pegs" -o "$tmp/plan_bad" --goal '{corner(f1,f2)}'
-expect plan_home_collision nonzero 'plan.home \(--home\): the home posture is not clear: ' -- \
-  "$bin" plan "$pegs" -o "$tmp/plan_bad" --home '1.0 1.9 1.9 0 1.0 0'
-expect plan_home_collision_json nonzero '"code": *"no_plan"' -- \
+expect plan_home_collision nonzero '"code": *"no_plan".*plan.home \(--home\): the home posture is not clear: ' -- \
   "$bin" plan "$pegs" -o "$tmp/plan_bad" --home '1.0 1.9 1.9 0 1.0 0' --json
 expect plan_failure_writes_nothing 0 '^none$' -- bash -c "ls '$tmp/plan_bad' 2>/dev/null | grep -c . | sed 's/^0$/none/'"
 

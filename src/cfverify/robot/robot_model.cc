@@ -71,7 +71,10 @@ urdf::ModelInterfaceSharedPtr ParseUrdf(const std::string& xml, const std::strin
   urdf::ModelInterfaceSharedPtr model;
   std::string exception_text;
   try {
-    model = urdf::parseURDF(xml);
+    // TinyXML 2.6 (under urdfdom) steps over a multi-byte UTF-8 sequence by its lead byte's
+    // length, so a sequence cut short by the end of the text jumps past the terminating NUL
+    // and reads beyond the buffer (found by fuzz_urdf). Trailing NULs keep it inside.
+    model = urdf::parseURDF(xml + std::string(16, '\0'));
   } catch (const std::exception& e) {
     exception_text = e.what();
   }

@@ -20,6 +20,7 @@
 #include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 #include "cli.h"
+#include "plan_output.h"
 #include "progress.h"
 #include "viewer_output.h"
 
@@ -125,14 +126,9 @@ void RegisterDemoCommand(CLI::App& app, CliContext& ctx) {
       // The assembly plan, for a scenario that says what to plan (docs/plan.md).
       nlohmann::json plan_doc;
       if (l.scenario.plan) {
-        const robot::CollisionScene scene =
-            plan::MakePlanningScene(*l.models.held, l.models.obstacles);
-        const plan::Plan p =
-            plan::MakePlan(l.problem(), result, scene,
-                           plan::MakePlanRequest(*l.scenario.plan, *l.models.robot, l.graph));
         const fs::path plan_out = out / "plan";
-        plan::WritePlanDirectory(plan_out, p, result,
-                                 {{"viewer.html", PlanViewerHtml(l, result, p)}});
+        const plan::Plan p = PlanAndWrite(
+            l, result, plan::MakePlanRequest(*l.scenario.plan, *l.models.robot, l.graph), plan_out);
         log << "  plan: home";
         for (const int i : p.states) log << " -> " << result.nodes[i].id;
         log << " (the goal " << result.nodes[p.goal].cf.ToString() << "), " << p.segments.size()

@@ -18,6 +18,7 @@
 #include "cfverify/verify/scenario_problem.h"
 #include "cfverify/verify/verify.h"
 #include "cli.h"
+#include "plan_output.h"
 #include "progress.h"
 #include "viewer_output.h"
 
@@ -69,6 +70,14 @@ scenario::PlanSpec PlanSpecOf(const scenario::Scenario& s, const PlanArgs& args)
 
 }  // namespace
 
+plan::Plan PlanAndWrite(const verify::LoadedScenario& l, const verify::VerifyResult& result,
+                        const plan::PlanRequest& request, const std::filesystem::path& out_dir) {
+  const robot::CollisionScene scene = plan::MakePlanningScene(*l.models.held, l.models.obstacles);
+  const plan::Plan p = plan::MakePlan(l.problem(), result, scene, request);
+  plan::WritePlanDirectory(out_dir, p, result, {{"viewer.html", PlanViewerHtml(l, result, p)}});
+  return p;
+}
+
 void RegisterPlanCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand(
@@ -102,9 +111,7 @@ void RegisterPlanCommand(CLI::App& app, CliContext& ctx) {
     bar.Finish();
     std::cerr << verify::Summary(result);
 
-    const robot::CollisionScene scene = plan::MakePlanningScene(*l.models.held, l.models.obstacles);
-    const plan::Plan p = plan::MakePlan(l.problem(), result, scene, request);
-    plan::WritePlanDirectory(args->out, p, result, {{"viewer.html", PlanViewerHtml(l, result, p)}});
+    const plan::Plan p = PlanAndWrite(l, result, request, args->out);
     std::cerr << plan::PlanSummary(p, result);
     std::cerr << "total "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()

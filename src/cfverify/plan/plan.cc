@@ -9,8 +9,6 @@
 #include <limits>
 #include <map>
 #include <queue>
-#include <set>
-#include <tuple>
 
 #include <Eigen/SVD>
 
@@ -50,9 +48,11 @@ std::map<int, int> IndexOfId(const VerifyResult& r) {
   return index;
 }
 
-const std::vector<TrajectoryPoint>& MotionTrajectory(const VerifyResult& r, const ChainSegment& s) {
-  return s.kind == ChainSegment::Kind::kJoin ? r.joins.at(s.index).trajectory
-                                             : r.arcs.at(s.index).trajectory;
+// The node index of the state a chain segment ends in, run as the chain runs it.
+int EndNode(const VerifyResult& r, const std::map<int, int>& index, const ChainSegment& s) {
+  if (s.kind == ChainSegment::Kind::kJoin) return r.joins[s.index].node;
+  const ArcResult& a = r.arcs[s.index];
+  return index.at(s.reversed ? a.from : a.to);
 }
 
 std::string NodeText(const VerifyResult& r, int index) {
@@ -108,8 +108,7 @@ MotionGraph BuildMotionGraph(const VerifyResult& r) {
 }
 
 // Undirected arc distance of every node (index) from `goal` (-1: not connected).
-std::vector<int> GraphDistances(const VerifyResult& r, int goal) {
-  const std::map<int, int> index = IndexOfId(r);
+std::vector<int> GraphDistances(const VerifyResult& r, const std::map<int, int>& index, int goal) {
   std::vector<std::vector<int>> adjacent(r.nodes.size());
   for (const ArcResult& a : r.arcs) {
     adjacent[index.at(a.from)].push_back(index.at(a.to));
@@ -131,22 +130,21 @@ std::vector<int> GraphDistances(const VerifyResult& r, int goal) {
   return dist;
 }
 
-std::string ArcText(const VerifyResult& r, const ArcResult& a) {
+std::string ArcText(const ArcResult& a) {
   std::string text = StrCat(a.from, "->", a.to, " ", verify::ArcStatusName(a.status));
   if (a.status == ArcStatus::kInfeasible) {
     std::string message = a.message;
     if (message.size() > 160) message = message.substr(0, 157) + "...";
     text += StrCat(" (", verify::ArcReasonName(a), message.empty() ? "" : ": ", message, ")");
   }
-  (void)r;
   return text;
 }
 
 // Why no chain reaches the goal: the reachable states nearest it, and the arcs between them
 // and the goal on shortest graph paths.
 std::string NoChainMessage(const VerifyResult& r, int goal, const std::string& where) {
-  const std::vector<int> dist = GraphDistances(r, goal);
   const std::map<int, int> index = IndexOfId(r);
+  const std::vector<int> dist = GraphDistances(r, index, goal);
   int nearest = -1;
   std::vector<int> near;
   for (const int id : r.reachable_nodes) {
@@ -184,7 +182,7 @@ std::string NoChainMessage(const VerifyResult& r, int goal, const std::string& w
   });
   message += "; arcs toward it: ";
   for (size_t k = 0; k < toward.size() && k < 8; ++k) {
-    message += StrCat(k ? "; " : "", ArcText(r, *toward[k]));
+    message += StrCat(k ? "; " : "", ArcText(*toward[k]));
   }
   if (toward.size() > 8) message += StrCat("; and ", toward.size() - 8, " more");
   return message;
@@ -455,14 +453,7 @@ Plan MakePlan(const verify::Problem& problem, const VerifyResult& result,
   plan.goal_config = plan.chain.goal_config;
   plan.states.push_back(plan.start);
   for (const ChainMotion& m : plan.chain.motions) {
-    const ChainSegment& s = m.segment;
-    int node = -1;
-    if (s.kind == ChainSegment::Kind::kJoin) {
-      node = result.joins[s.index].node;
-    } else {
-      const ArcResult& a = result.arcs[s.index];
-      node = index.at(s.reversed ? a.from : a.to);
-    }
+    const int node = EndNode(result, index, m.segment);
     if (plan.states.back() != node) plan.states.push_back(node);
   }
   plan.search_seconds = Seconds(t0);
@@ -522,18 +513,16 @@ Plan MakePlan(const verify::Problem& problem, const VerifyResult& result,
   const unsigned near_kinds = robot::kEnvironmentPairs | robot::kHeldPairs;
   for (const ChainMotion& m : plan.chain.motions) {
     const ChainSegment& s = m.segment;
-    std::vector<TrajectoryPoint> t = MotionTrajectory(result, s);
+    std::vector<TrajectoryPoint> t = verify::SegmentTrajectory(result, s);
     if (s.reversed) std::reverse(t.begin(), t.end());
     Run proto;
+    proto.node = EndNode(result, index, s);
     if (s.kind == ChainSegment::Kind::kJoin) {
       proto.source = "join";
       proto.join = s.index;
-      proto.node = result.joins[s.index].node;
     } else {
       proto.source = s.reversed ? "arc_reversed" : "arc";
       proto.arc = s.index;
-      const ArcResult& a = result.arcs[s.index];
-      proto.node = index.at(s.reversed ? a.from : a.to);
     }
     PathPoint last = runs.back().points.back();
     // Chain motions join exactly: a gap is a broken invariant of the verification.
@@ -589,8 +578,7 @@ Plan MakePlan(const verify::Problem& problem, const VerifyResult& result,
   }
 
   // ---- Timing, segment by segment, rest to rest ----
-  const robot::RobotModel& r = robot;
-  robot::RobotWorkspace rws(r);
+  robot::RobotWorkspace rws(robot);
   PathLimits limits{plan.max_velocity, plan.max_acceleration};
   double t_offset = 0.0;
   for (size_t k = 0; k < runs.size(); ++k) {

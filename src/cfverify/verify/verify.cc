@@ -1032,13 +1032,17 @@ std::vector<ChainSegment> ChainTo(const VerifyResult& result, int node_index) {
   return chain;
 }
 
+const std::vector<control::TrajectoryPoint>& SegmentTrajectory(const VerifyResult& result,
+                                                               const ChainSegment& segment) {
+  return segment.kind == ChainSegment::Kind::kJoin ? result.joins.at(segment.index).trajectory
+                                                   : result.arcs.at(segment.index).trajectory;
+}
+
 std::vector<control::TrajectoryPoint> ChainTrajectory(const VerifyResult& result,
                                                       const std::vector<ChainSegment>& chain) {
   std::vector<control::TrajectoryPoint> out;
   for (const ChainSegment& s : chain) {
-    const std::vector<control::TrajectoryPoint>& t = s.kind == ChainSegment::Kind::kJoin
-                                                         ? result.joins.at(s.index).trajectory
-                                                         : result.arcs.at(s.index).trajectory;
+    const std::vector<control::TrajectoryPoint>& t = SegmentTrajectory(result, s);
     std::vector<control::TrajectoryPoint> segment(t.begin(), t.end());
     if (s.reversed) std::reverse(segment.begin(), segment.end());
     size_t first = 0;

@@ -320,6 +320,10 @@ struct ChainSegment {
 // The chain from the start configuration to the node's first reached configuration (node index;
 // empty for the start node and for a node not reached).
 std::vector<ChainSegment> ChainTo(const VerifyResult& result, int node_index);
+// The recorded motion of one chain segment (a join's or an arc's witness), as recorded: a
+// reversed segment runs it backwards.
+const std::vector<control::TrajectoryPoint>& SegmentTrajectory(const VerifyResult& result,
+                                                               const ChainSegment& segment);
 // The joint motion of a chain: the segments' trajectories in order (reversed ones backwards),
 // each segment's first state dropped where it repeats the previous one's last.
 std::vector<control::TrajectoryPoint> ChainTrajectory(const VerifyResult& result,

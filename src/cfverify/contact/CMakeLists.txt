@@ -11,3 +11,8 @@ cfverify_add_test(cfverify_contact_test
 cfverify_add_test(cfverify_contact_property_test
   SOURCES contact_property_test.cc
   DEPS cfverify::contact fcl)
+
+# The query against its brute-force reference on seeded random poses near contact.
+cfverify_add_test(cfverify_contact_equivalence_test
+  SOURCES contact_equivalence_test.cc
+  DEPS cfverify::contact)

@@ -1,8 +1,9 @@
 // Contact detection between two polyhedra at given poses (docs/contacts.md).
 //
 // The query runs in B's frame:
-//   1. broad phase: A's elements, boxed in B's frame and grown by the tolerance, against the
-//      tree of B's element boxes, give candidate element pairs;
+//   1. broad phase: A's element tree, in A's frame with its boxes moved to B's frame as it
+//      goes (grown by the tolerance), against the tree of B's element boxes, gives candidate
+//      element pairs; only the elements of A it reaches are transformed;
 //   2. touching: each candidate pair is tested by a rule for its pair of element kinds (a
 //      table of functions, one per kind pair); a contact is credited to the lowest-dimensional
 //      elements that explain it (a vertex near a convex edge of a face touches the edge, not
@@ -10,8 +11,10 @@
 //   3. principal contacts: touching pairs not dominated by another touching pair whose
 //      elements' closures hold theirs (a face-face contact hides its edges and vertices);
 //   4. elementary contacts: the corners of each PC's contact region;
-//   5. penetration: A's vertices inside B, B's inside A, and edges piercing faces;
-//   6. distance and closest elements when apart.
+//   5. penetration: A's vertices inside B (those near B, and those a flood along A's
+//      surface reaches from them), B's inside A, and edges piercing faces;
+//   6. distance and closest elements when apart (a nearest-pair search of the two trees).
+#include <algorithm>
 #include <cmath>
 
 #include "cfverify/common/error.h"
@@ -28,9 +31,14 @@ void ContactDetector::Run(bool compute_distance) {
   r_.closest_a = r_.closest_b = ElementRef{};
   r_.cf.pcs.clear();
   r_.ecs.clear();
-  TransformA();
-  BoxesA();
-  BroadPhase();
+  StartQuery();
+  if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
+    TransformA();
+    BoxesA();
+    BroadPhaseReference();
+  } else {
+    BroadPhase();
+  }
   Touching();
   Principal();
   ElementaryContacts();
@@ -54,45 +62,95 @@ void ContactDetector::Run(bool compute_distance) {
   ToWorld();
 }
 
-void ContactDetector::TransformA() {
-  const auto& V = A_.poly().vertices();
-  const auto& F = A_.poly().faces();
-  ws_.p_A_B.resize(V.size());
-  ws_.nhat_A_B.resize(F.size());
-  for (size_t v = 0; v < V.size(); ++v) ws_.p_A_B[v] = X_BA_ * V[v].p_P;
-  ws_.offset_A_B.resize(F.size());
-  for (size_t f = 0; f < F.size(); ++f) {
-    ws_.nhat_A_B[f] = X_BA_.linear() * F[f].normal_P;
-    ws_.offset_A_B[f] = F[f].offset + ws_.nhat_A_B[f].dot(X_BA_.translation());
+void ContactDetector::StartQuery() {
+  // Stamps older than the epoch are stale, so nothing needs clearing; when the counter wraps
+  // (once in 2^32 queries), every stamp is reset.
+  if (++ws_.epoch == 0) {
+    for (auto* v : {&ws_.p_A_B_stamp, &ws_.nhat_A_B_stamp, &ws_.boxes_A_B_stamp}) {
+      std::fill(v->begin(), v->end(), 0u);
+    }
+    for (auto& m : ws_.marks) {
+      for (auto* v : {&m.edge_near, &m.face_near, &m.vertex_decided, &m.vertex_touching,
+                      &m.vertex_near, &m.face_flooded, &m.component_near}) {
+        std::fill(v->begin(), v->end(), 0u);
+      }
+    }
+    ws_.epoch = 1;
+  }
+  const auto& poly = A_.poly();
+  const size_t nv = poly.vertices().size(), nf = poly.faces().size();
+  ws_.p_A_B.resize(nv);
+  ws_.p_A_B_stamp.resize(nv, 0u);
+  ws_.nhat_A_B.resize(nf);
+  ws_.offset_A_B.resize(nf);
+  ws_.nhat_A_B_stamp.resize(nf, 0u);
+  ws_.boxes_A_B.resize(A_.num_elements());
+  ws_.boxes_A_B_stamp.resize(A_.num_elements(), 0u);
+  for (int part = 0; part < 2; ++part) {
+    const auto& p = (part == 0 ? A_ : B_).poly();
+    auto& m = ws_.marks[part];
+    for (auto* v : {&m.vertex_decided, &m.vertex_touching, &m.vertex_near}) {
+      v->resize(p.vertices().size(), 0u);
+    }
+    m.edge_near.resize(p.edges().size(), 0u);
+    m.face_near.resize(p.faces().size(), 0u);
+    m.face_flooded.resize(p.faces().size(), 0u);
+    m.component_near.resize((part == 0 ? A_ : B_).component_vertices().size(), 0u);
   }
 }
 
-void ContactDetector::BoxesA() {
-  // A's element boxes in B's frame, grown by the tolerance (a face's outer loop bounds it),
-  // and A's tree refitted from them.
-  const auto& poly = A_.poly();
+void ContactDetector::TransformFaceA(int f) const {
+  const auto& F = A_.poly().faces()[f];
+  ws_.nhat_A_B[f] = X_BA_.linear() * F.normal_P;
+  ws_.offset_A_B[f] = F.offset + ws_.nhat_A_B[f].dot(X_BA_.translation());
+  ws_.nhat_A_B_stamp[f] = ws_.epoch;
+}
+
+void ContactDetector::BoxA(int slot) const {
+  // A's element box in B's frame, grown by the tolerance (a face's outer loop bounds it).
   const Vector3d grow = Vector3d::Constant(tol_);
-  auto& boxes = ws_.boxes_A_B;
-  boxes.resize(poly.vertices().size() + poly.edges().size() + poly.faces().size());
-  auto grown = [&](Eigen::AlignedBox3d box) {
-    box.min() -= grow;
-    box.max() += grow;
-    return box;
-  };
-  for (size_t v = 0; v < poly.vertices().size(); ++v) {
-    boxes[A_.ElementSlot(ElementKind::kVertex, v)] = grown({pA(v), pA(v)});
+  const ElementRef e = A_.SlotElement(slot);
+  Eigen::AlignedBox3d box;
+  switch (e.kind) {
+    case ElementKind::kVertex:
+      box = Eigen::AlignedBox3d(pA(e.index), pA(e.index));
+      break;
+    case ElementKind::kEdge:
+      box = Eigen::AlignedBox3d(pA_of_edge(e.index, 0), pA_of_edge(e.index, 0));
+      box.extend(pA_of_edge(e.index, 1));
+      break;
+    case ElementKind::kFace:
+      for (int v : A_.poly().faces()[e.index].loops[0].vertices) box.extend(pA(v));
+      break;
   }
-  for (size_t e = 0; e < poly.edges().size(); ++e) {
-    Eigen::AlignedBox3d box(pA_of_edge(e, 0), pA_of_edge(e, 0));
-    box.extend(pA_of_edge(e, 1));
-    boxes[A_.ElementSlot(ElementKind::kEdge, e)] = grown(box);
-  }
-  for (size_t f = 0; f < poly.faces().size(); ++f) {
-    Eigen::AlignedBox3d box;
-    for (int v : poly.faces()[f].loops[0].vertices) box.extend(pA(v));
-    boxes[A_.ElementSlot(ElementKind::kFace, f)] = grown(box);
-  }
-  A_.element_tree().Refit([&](int item) { return boxes[A_.TreeItemSlot(item)]; }, ws_.tree_A_B);
+  box.min() -= grow;
+  box.max() += grow;
+  ws_.boxes_A_B[slot] = box;
+  ws_.boxes_A_B_stamp[slot] = ws_.epoch;
+}
+
+Eigen::AlignedBox3d ContactDetector::MovedBoxA(const Eigen::AlignedBox3d& box_A,
+                                               double grow) const {
+  const Vector3d c = X_BA_ * (0.5 * (box_A.min() + box_A.max()));
+  const Vector3d h = abs_R_BA_ * (0.5 * (box_A.max() - box_A.min()));
+  // The margin covers the rounding of the moved centre and of the exact boxes built from
+  // moved vertices.
+  const Vector3d g = h.array() + grow + 1e-12 * (c.cwiseAbs() + h).array();
+  return {c - g, c + g};
+}
+
+void ContactDetector::TransformA() {
+  const auto& V = A_.poly().vertices();
+  for (size_t v = 0; v < V.size(); ++v) ws_.p_A_B[v] = X_BA_ * V[v].p_P;
+  std::fill(ws_.p_A_B_stamp.begin(), ws_.p_A_B_stamp.end(), ws_.epoch);
+  for (size_t f = 0; f < A_.poly().faces().size(); ++f) TransformFaceA(static_cast<int>(f));
+}
+
+void ContactDetector::BoxesA() {
+  // Every element box of A in B's frame, and A's tree refitted from them.
+  for (int slot = 0; slot < A_.num_elements(); ++slot) BoxA(slot);
+  A_.element_tree().Refit([&](int item) { return ws_.boxes_A_B[A_.TreeItemSlot(item)]; },
+                          ws_.tree_A_B);
 }
 
 void ContactDetector::ToWorld() {
@@ -118,6 +176,15 @@ void DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Po
   }
   internal::ContactDetector(a, b, X_WA, X_WB, tol, workspace, result).Run(options.compute_distance);
 }
+
+namespace internal {
+void DetectContactsBy(QueryPath path, const ContactGeometry& a, const ContactGeometry& b,
+                      const Pose& X_WA, const Pose& X_WB, const ContactOptions& options,
+                      ContactWorkspace& workspace, ContactResult& result) {
+  const double tol = options.tolerance > 0.0 ? options.tolerance : DefaultTolerance(a, b);
+  ContactDetector(a, b, X_WA, X_WB, tol, workspace, result, path).Run(options.compute_distance);
+}
+}  // namespace internal
 
 ContactResult DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
                              const Pose& X_WB, const ContactOptions& options) {

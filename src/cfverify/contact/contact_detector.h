@@ -58,8 +58,8 @@ class ContactGeometry {
   const std::vector<Eigen::AlignedBox3d>& element_boxes_P() const { return element_boxes_P_; }
   // One tree over the boxes of the edges and faces (item i is slot num_vertices + i). A
   // vertex is not an item: its box lies in its edges' boxes, so it rides along with one of
-  // them, CarriedVertices(edge). Queries traverse A's tree, refitted in B's frame, against
-  // B's: one dual traversal instead of one query per element.
+  // them, CarriedVertices(edge). Queries traverse A's tree, its boxes moved to B's frame as
+  // they are reached, against B's: one dual traversal instead of one query per element.
   const geometry::AabbTree& element_tree() const { return element_tree_; }
   int TreeItemSlot(int item) const { return num_vertices_ + item; }
   // The end vertices (-1: none) that ride along with an edge: each vertex with its first edge.
@@ -71,6 +71,12 @@ class ContactGeometry {
   // True when element `inner` lies in the closure of element `outer` (is `outer` itself or one
   // of its boundary elements).
   bool InClosure(ElementRef inner, ElementRef outer) const;
+
+  // One vertex of each connected piece of the surface (vertices joined by an edge or by a
+  // face), for the containment test of a piece that no other part's element comes near.
+  const std::vector<int>& component_vertices() const { return component_vertices_; }
+  // The piece a vertex belongs to: an index into component_vertices().
+  int VertexComponent(int v) const { return vertex_component_[v]; }
 
  private:
   geometry::Polyhedron poly_;
@@ -87,6 +93,8 @@ class ContactGeometry {
   std::vector<int> triangle_face_;
   std::vector<std::vector<int>> face_vertices_;  // sorted, for InClosure
   std::vector<std::vector<int>> face_edges_;     // sorted
+  std::vector<int> component_vertices_;
+  std::vector<int> vertex_component_;
 };
 
 inline bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const {
@@ -172,11 +180,18 @@ struct ContactWorkspace {
     ElementRef a, b;
     bool dominated;  // another touching pair's elements hold both of these in their closures
   };
-  std::vector<Eigen::Vector3d> p_A_B;          // A's vertices in B's frame
-  std::vector<Eigen::Vector3d> nhat_A_B;       // A's face normals in B's frame
-  std::vector<double> offset_A_B;              // A's face plane offsets in B's frame
-  std::vector<Eigen::AlignedBox3d> boxes_A_B;  // A's element boxes by slot, in B's frame, grown
-  geometry::AabbTreeBoxes tree_A_B;            // A's element tree refitted from them
+  // Per-query stamps: an entry equal to `epoch` was computed (or marked) by this query, so
+  // nothing is cleared between queries and only what a query touches costs anything.
+  std::uint32_t epoch = 0;
+  // A's vertices, face normals and plane offsets in B's frame, and A's element boxes (by slot,
+  // grown by the tolerance), each computed when first needed, with their stamps.
+  std::vector<Eigen::Vector3d> p_A_B;
+  std::vector<Eigen::Vector3d> nhat_A_B;
+  std::vector<double> offset_A_B;
+  std::vector<Eigen::AlignedBox3d> boxes_A_B;
+  std::vector<std::uint32_t> p_A_B_stamp, nhat_A_B_stamp, boxes_A_B_stamp;
+  // The brute-force path (the reference, and small parts): A's tree refitted in B's frame.
+  geometry::AabbTreeBoxes tree_A_B;
   std::vector<std::pair<ElementRef, ElementRef>> candidates;  // from the broad phase
   std::vector<std::pair<ElementRef, ElementRef>> ordered;     // candidates, largest first
   std::vector<Touch> touching;
@@ -185,12 +200,27 @@ struct ContactWorkspace {
   std::vector<std::pair<double, double>> intervals, removed;
   std::vector<std::array<double, 4>> pieces;   // (t_lo, tag_lo, t_hi, tag_hi)
   std::vector<std::array<double, 3>> pierced;  // (edge, depth, face)
+  // Penetration, per part (0: A, 1: B): the edges and faces in a candidate pair, the vertices
+  // decided (tested or reached), those touching, the faces crossed by the flood, and the
+  // vertices inside the other part.
+  struct PartMarks {
+    std::vector<std::uint32_t> edge_near, face_near, vertex_decided, vertex_touching, vertex_near,
+        face_flooded, component_near;
+    std::vector<int> near_edges, near_faces, near_vertices, inside, queue;
+  };
+  std::array<PartMarks, 2> marks;
+  // Distance: the elements whose nearest-element searches can give the minimum, as
+  // (step, index) with step 0 for A's vertices, 1 for B's, 2 for A's edges, and the
+  // distance found for them.
+  std::vector<std::pair<std::array<int, 2>, double>> near_searches;
 };
 
 // Finds every principal contact between A (at X_WA) and B (at X_WB) within the tolerance,
 // decomposes each into elementary contacts, and reports penetration or, when apart, the
-// minimum distance (docs/contacts.md gives the rules). Cost for parts of n_A and n_B elements:
-// about O((n_A + k) log n_B) with k the candidate pairs the broad phase keeps.
+// minimum distance (docs/contacts.md gives the rules). Cost: the node pairs of the two element
+// trees whose boxes come within the tolerance (or, for the distance, within the minimum
+// distance), and the elements there: it follows the size of the contact region, not n_A or
+// n_B (except a part whose vertices lie deep inside the other, each of which is measured).
 void DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
                     const Pose& X_WB, const ContactOptions& options, ContactWorkspace& workspace,
                     ContactResult& result);

@@ -87,7 +87,7 @@ void ContactDetector::FaceFaceEcs(const PrincipalContact& pc, int ipc) {
       if (duplicate) continue;
       // A's point: where the line through p along the normal meets A's plane.
       const Vector3d& na = nA(pc.a.index);
-      const double t = (ws_.offset_A_B[pc.a.index] - na.dot(p)) / na.dot(n);
+      const double t = (offA(pc.a.index) - na.dot(p)) / na.dot(n);
       AddEc(EcType::kFaceVertex, pc.a, {K::kVertex, w}, ipc, p + t * n, p, n, false);
     }
   }

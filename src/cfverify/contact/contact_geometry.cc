@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <numeric>
 
 #include "cfverify/contact/contact_detector.h"
 
@@ -102,14 +103,48 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
   for (size_t f = 0; f < F.size(); ++f) {
     for (int t : F[f].triangles) triangle_face_[t] = static_cast<int>(f);
   }
+
+  // The surface's connected pieces: vertices joined by an edge or by a face (a face with a
+  // hole joins its loops, which no edge does), by union-find.
+  std::vector<int> parent(V.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  auto join = [&](int u, int v) {
+    u = root(u), v = root(v);
+    if (u != v) parent[std::max(u, v)] = std::min(u, v);
+  };
+  for (const auto& e : E) join(e.v0, e.v1);
+  for (const auto& f : F) {
+    for (const auto& loop : f.loops) {
+      for (int v : loop.vertices) join(f.loops[0].vertices[0], v);
+    }
+  }
+  // Each root is the piece's least vertex, so it comes before the rest of its piece.
+  vertex_component_.assign(V.size(), -1);
+  for (size_t v = 0; v < V.size(); ++v) {
+    const int r = root(static_cast<int>(v));
+    if (r == static_cast<int>(v)) {
+      vertex_component_[v] = static_cast<int>(component_vertices_.size());
+      component_vertices_.push_back(r);
+    } else {
+      vertex_component_[v] = vertex_component_[r];
+    }
+  }
 }
 
 void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& b) {
   const size_t n = a.num_elements() + b.num_elements();
-  p_A_B.reserve(a.poly().vertices().size());
-  nhat_A_B.reserve(a.poly().faces().size());
-  offset_A_B.reserve(a.poly().faces().size());
+  const size_t va = a.poly().vertices().size(), fa = a.poly().faces().size();
+  p_A_B.reserve(va);
+  p_A_B_stamp.reserve(va);
+  nhat_A_B.reserve(fa);
+  offset_A_B.reserve(fa);
+  nhat_A_B_stamp.reserve(fa);
   boxes_A_B.reserve(a.num_elements());
+  boxes_A_B_stamp.reserve(a.num_elements());
   tree_A_B.nodes.reserve(2 * a.num_elements());
   tree_A_B.items.reserve(a.num_elements());
   candidates.reserve(4 * n);
@@ -121,6 +156,20 @@ void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& 
   removed.reserve(64 + 2 * n);
   pieces.reserve(64 + 2 * n);
   pierced.reserve(64 + 2 * n);
+  for (int part = 0; part < 2; ++part) {
+    const auto& poly = (part == 0 ? a : b).poly();
+    const size_t nv = poly.vertices().size(), ne = poly.edges().size(), nf = poly.faces().size();
+    PartMarks& m = marks[part];
+    for (auto* v : {&m.vertex_decided, &m.vertex_touching, &m.vertex_near}) v->reserve(nv);
+    m.edge_near.reserve(ne);
+    m.face_near.reserve(nf);
+    m.face_flooded.reserve(nf);
+    m.component_near.reserve((part == 0 ? a : b).component_vertices().size());
+    for (auto* v : {&m.near_edges, &m.near_faces, &m.near_vertices, &m.inside, &m.queue}) {
+      v->reserve(nv + ne + nf);
+    }
+  }
+  near_searches.reserve(64 + n);
 }
 
 double DefaultTolerance(const ContactGeometry& a, const ContactGeometry& b) {

@@ -68,6 +68,122 @@ double ContactDetector::PointSurfaceDistance(const ContactGeometry& g, const Vec
   return best;
 }
 
+bool ContactDetector::VertexInside(int part, int v) const {
+  if (part == 0) {
+    const Vector3d& p = pA(v);
+    return B_.poly().bounds_P().exteriorDistance(p) <= 0.0 && PointInside(B_, p);
+  }
+  const Vector3d p = X_AB_ * pB(v);
+  return A_.poly().bounds_P().exteriorDistance(p) <= 0.0 && PointInside(A_, p);
+}
+
+void ContactDetector::InsideVertices(int part) {
+  using K = ElementKind;
+  const ContactGeometry& g = part == 0 ? A_ : B_;
+  const auto& V = g.poly().vertices();
+  const auto& E = g.poly().edges();
+  const auto& F = g.poly().faces();
+  auto& m = ws_.marks[part];
+  const std::uint32_t epoch = ws_.epoch;
+  m.inside.clear();
+  // A vertex that touches the other part is within the tolerance of its surface, so it cannot
+  // be deeper than the tolerance: it is never measured.
+  for (const auto& t : ws_.touching) {
+    const ElementRef e = part == 0 ? t.a : t.b;
+    if (e.kind == K::kVertex) m.vertex_touching[e.index] = epoch;
+  }
+  if (BruteForce(static_cast<int>(V.size()), kSmallPenetration)) {
+    for (int v = 0; v < static_cast<int>(V.size()); ++v) {
+      if (m.vertex_touching[v] != epoch && VertexInside(part, v)) m.inside.push_back(v);
+    }
+    return;
+  }
+  // An edge or a face that meets the other part's surface is in a candidate pair: the others
+  // lie wholly inside or wholly outside it, and so do their vertices. So the vertices of the
+  // near edges and faces are tested, and the flood goes from those inside along the other
+  // edges and faces.
+  m.near_edges.clear();
+  m.near_faces.clear();
+  m.near_vertices.clear();
+  m.queue.clear();
+  for (const auto& [a, b] : ws_.candidates) {
+    const ElementRef e = part == 0 ? a : b;
+    if (e.kind == K::kEdge && m.edge_near[e.index] != epoch) {
+      m.edge_near[e.index] = epoch;
+      m.near_edges.push_back(e.index);
+    } else if (e.kind == K::kFace && m.face_near[e.index] != epoch) {
+      m.face_near[e.index] = epoch;
+      m.near_faces.push_back(e.index);
+    }
+  }
+  auto add_near = [&](int v) {
+    if (m.vertex_near[v] == epoch) return;
+    m.vertex_near[v] = epoch;
+    m.near_vertices.push_back(v);
+    m.component_near[g.VertexComponent(v)] = epoch;
+  };
+  for (int e : m.near_edges) add_near(E[e].v0), add_near(E[e].v1);
+  for (int f : m.near_faces) {
+    for (const auto& loop : F[f].loops) {
+      for (int v : loop.vertices) add_near(v);
+    }
+  }
+  // Whether a vertex's side decides another vertex's: a far edge or face joins it to a vertex
+  // that is not near (a touching vertex is tested only then).
+  auto leads = [&](int v) {
+    for (int e : V[v].edges) {
+      if (m.edge_near[e] != epoch && m.vertex_near[E[e].v0 + E[e].v1 - v] != epoch) return true;
+    }
+    for (int f : V[v].faces) {
+      if (m.face_near[f] == epoch) continue;
+      for (const auto& loop : F[f].loops) {
+        for (int w : loop.vertices) {
+          if (m.vertex_near[w] != epoch) return true;
+        }
+      }
+    }
+    return false;
+  };
+  for (int v : m.near_vertices) {
+    m.vertex_decided[v] = epoch;
+    const bool touching = m.vertex_touching[v] == epoch;
+    if (touching && !leads(v)) continue;
+    if (!VertexInside(part, v)) continue;
+    if (!touching) m.inside.push_back(v);
+    m.queue.push_back(v);
+  }
+  // A piece of the surface with nothing near the other part is wholly inside it or wholly
+  // outside: one vertex decides.
+  const auto& pieces = g.component_vertices();
+  for (size_t c = 0; c < pieces.size(); ++c) {
+    if (m.component_near[c] == epoch) continue;
+    const int v = pieces[c];
+    m.vertex_decided[v] = epoch;
+    if (VertexInside(part, v)) m.inside.push_back(v), m.queue.push_back(v);
+  }
+  // The flood: along far edges and faces, every vertex reached is inside too.
+  auto reach = [&](int w) {
+    if (m.vertex_decided[w] == epoch) return;
+    m.vertex_decided[w] = epoch;
+    m.inside.push_back(w);
+    m.queue.push_back(w);
+  };
+  for (size_t i = 0; i < m.queue.size(); ++i) {
+    const int v = m.queue[i];
+    for (int e : V[v].edges) {
+      if (m.edge_near[e] != epoch) reach(E[e].v0 + E[e].v1 - v);
+    }
+    for (int f : V[v].faces) {
+      if (m.face_near[f] == epoch || m.face_flooded[f] == epoch) continue;
+      m.face_flooded[f] = epoch;
+      for (const auto& loop : F[f].loops) {
+        for (int w : loop.vertices) reach(w);
+      }
+    }
+  }
+  std::sort(m.inside.begin(), m.inside.end());
+}
+
 void ContactDetector::Penetration() {
   using K = ElementKind;
   double depth = 0.0;
@@ -75,29 +191,17 @@ void ContactDetector::Penetration() {
   auto record = [&](double d, ElementRef a, ElementRef b) {
     if (d > depth) depth = d, deep_a = a, deep_b = b;
   };
-  Eigen::AlignedBox3d boxB = B_.poly().bounds_P(), boxA = A_.poly().bounds_P();
-  // (a) A's vertices inside B, (b) B's vertices inside A: their distance to the surface. A
-  // vertex that touches the other part is within the tolerance of its surface, so it cannot
-  // be deeper than the tolerance: skip those.
-  auto touches = [&](ElementRef e, bool of_a) {
-    for (const auto& t : ws_.touching) {
-      if ((of_a ? t.a : t.b) == e) return true;
-    }
-    return false;
-  };
-  for (size_t v = 0; v < A_.poly().vertices().size(); ++v) {
-    const Vector3d& p = pA(v);
-    if (boxB.exteriorDistance(p) > 0.0) continue;
-    if (touches({K::kVertex, static_cast<int>(v)}, true) || !PointInside(B_, p)) continue;
+  // (a) A's vertices inside B, (b) B's vertices inside A, in index order: their distance to
+  // the surface.
+  InsideVertices(0);
+  for (int v : ws_.marks[0].inside) {
     int face = -1;
-    record(PointSurfaceDistance(B_, p, &face), {K::kVertex, static_cast<int>(v)}, {K::kFace, face});
+    record(PointSurfaceDistance(B_, pA(v), &face), {K::kVertex, v}, {K::kFace, face});
   }
-  for (size_t v = 0; v < B_.poly().vertices().size(); ++v) {
-    const Vector3d p = X_AB_ * pB(v);
-    if (boxA.exteriorDistance(p) > 0.0) continue;
-    if (touches({K::kVertex, static_cast<int>(v)}, false) || !PointInside(A_, p)) continue;
+  InsideVertices(1);
+  for (int v : ws_.marks[1].inside) {
     int face = -1;
-    record(PointSurfaceDistance(A_, p, &face), {K::kFace, face}, {K::kVertex, static_cast<int>(v)});
+    record(PointSurfaceDistance(A_, X_AB_ * pB(v), &face), {K::kFace, face}, {K::kVertex, v});
   }
   // (c) Edges piercing faces' interiors. Through one face, an edge is in by the smaller of
   // its inner end's depth and the piercing point's distance to the face's boundary (how far it

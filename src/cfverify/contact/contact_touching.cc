@@ -27,7 +27,7 @@ bool ContactDetector::SeparatedByFacePlane(ElementRef a, ElementRef b) const {
     }
   } else if (a.kind == K::kFace) {
     const Vector3d& n = nA(a.index);
-    const double d = ws_.offset_A_B[a.index];
+    const double d = offA(a.index);
     if (b.kind == K::kVertex) {
       add(n.dot(pB(b.index)) - d);
     } else {
@@ -40,19 +40,37 @@ bool ContactDetector::SeparatedByFacePlane(ElementRef a, ElementRef b) const {
   return lo > tol_ || hi < -tol_;
 }
 
-void ContactDetector::BroadPhase() {
-  ws_.candidates.clear();
+void ContactDetector::AddCandidates(int item_a, int item_b) {
   const auto& boxes_B = B_.element_boxes_P();
-  A_.element_tree().QueryPairs(ws_.tree_A_B, B_.element_tree(), [&](int item_a, int item_b) {
-    ForEachPairNear(A_.SlotElement(A_.TreeItemSlot(item_a)),
-                    B_.SlotElement(B_.TreeItemSlot(item_b)), [&](ElementRef a, ElementRef b) {
-                      const auto& box_a = ws_.boxes_A_B[A_.ElementSlot(a.kind, a.index)];
-                      const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];
-                      if (geometry::BoxesOverlap(box_a, box_b) && !SeparatedByFacePlane(a, b)) {
-                        ws_.candidates.emplace_back(a, b);
-                      }
-                    });
-  });
+  ForEachPairNear(A_.SlotElement(A_.TreeItemSlot(item_a)), B_.SlotElement(B_.TreeItemSlot(item_b)),
+                  [&](ElementRef a, ElementRef b) {
+                    const auto& box_a = boxA(A_.ElementSlot(a.kind, a.index));
+                    const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];
+                    if (geometry::BoxesOverlap(box_a, box_b) && !SeparatedByFacePlane(a, b)) {
+                      ws_.candidates.emplace_back(a, b);
+                    }
+                  });
+}
+
+void ContactDetector::BroadPhase() {
+  // A's tree stays in A's frame: each node box it reaches is moved to B's frame as a box
+  // that holds it (grown by the tolerance), and only the items it reaches get their exact
+  // boxes, from their vertices moved one by one. The pairs kept are those of the reference
+  // path, whose exact boxes overlap; only their order differs.
+  ws_.candidates.clear();
+  A_.element_tree().QueryPairsMoved(
+      B_.element_tree(), [&](const Eigen::AlignedBox3d& box) { return MovedBoxA(box, tol_); },
+      [&](int item_a, int item_b, const Eigen::AlignedBox3d& box_b) {
+        if (geometry::BoxesOverlap(boxA(A_.TreeItemSlot(item_a)), box_b)) {
+          AddCandidates(item_a, item_b);
+        }
+      });
+}
+
+void ContactDetector::BroadPhaseReference() {
+  ws_.candidates.clear();
+  A_.element_tree().QueryPairs(ws_.tree_A_B, B_.element_tree(),
+                               [&](int item_a, int item_b) { AddCandidates(item_a, item_b); });
 }
 
 // The touching rule of each pair of element kinds (docs/contacts.md, "touching"), A's kind

@@ -85,16 +85,25 @@ struct EdgeEdgeTouch {
 EdgeEdgeTouch EdgesTouch(const Vector3d& a0, const Vector3d& a1, const Vector3d& b0,
                          const Vector3d& b1, double tol);
 
+// Which steps take the brute-force path: kAuto, those of small parts (the query); kReference,
+// all (every vertex and box of A moved, A's tree refitted, every vertex tested for penetration,
+// one nearest-element search per vertex and edge for the distance); kSublinear, none. All
+// three give the same results; the equivalence test compares them.
+enum class QueryPath { kAuto, kReference, kSublinear };
+
 class ContactDetector {
  public:
   ContactDetector(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
-                  const Pose& X_WB, double tol, ContactWorkspace& ws, ContactResult& result)
+                  const Pose& X_WB, double tol, ContactWorkspace& ws, ContactResult& result,
+                  QueryPath path = QueryPath::kAuto)
       : A_(a),
         B_(b),
         X_WB_(X_WB),
         X_BA_(X_WB.inverse() * X_WA),
         X_AB_(X_BA_.inverse()),
+        abs_R_BA_(X_BA_.linear().cwiseAbs()),
         tol_(tol),
+        path_(path),
         ws_(ws),
         r_(result) {}
 
@@ -104,10 +113,36 @@ class ContactDetector {
   // Each step's file: contact_detector.cc (Run, TransformA, BoxesA, ToWorld),
   // contact_touching.cc (BroadPhase, Touching, Principal and the touching rules),
   // contact_ecs.cc (ElementaryContacts), contact_penetration.cc, contact_distance.cc.
-  // Positions and directions of both parts in B's frame.
-  const Vector3d& pA(int v) const { return ws_.p_A_B[v]; }
+  // Positions and directions of both parts in B's frame; A's are transformed when first
+  // asked for in a query (a stamp per vertex and face), so a query pays only for the part of A
+  // it looks at.
+  const Vector3d& pA(int v) const {
+    if (ws_.p_A_B_stamp[v] != ws_.epoch) {
+      ws_.p_A_B[v] = X_BA_ * A_.poly().vertices()[v].p_P;
+      ws_.p_A_B_stamp[v] = ws_.epoch;
+    }
+    return ws_.p_A_B[v];
+  }
   const Vector3d& pB(int v) const { return B_.poly().vertices()[v].p_P; }
-  const Vector3d& nA(int f) const { return ws_.nhat_A_B[f]; }
+  const Vector3d& nA(int f) const {
+    if (ws_.nhat_A_B_stamp[f] != ws_.epoch) TransformFaceA(f);
+    return ws_.nhat_A_B[f];
+  }
+  // A's face plane in B's frame: nA(f) . p = offA(f).
+  double offA(int f) const {
+    if (ws_.nhat_A_B_stamp[f] != ws_.epoch) TransformFaceA(f);
+    return ws_.offset_A_B[f];
+  }
+  void TransformFaceA(int f) const;
+  // The box of A's element at `slot`, in B's frame, grown by the tolerance.
+  const Eigen::AlignedBox3d& boxA(int slot) const {
+    if (ws_.boxes_A_B_stamp[slot] != ws_.epoch) BoxA(slot);
+    return ws_.boxes_A_B[slot];
+  }
+  void BoxA(int slot) const;
+  // A box of A's frame moved to B's: holds what the box holds, grown by `grow` (the centre
+  // moved, the half sizes times |R_BA|, a rounding margin added).
+  Eigen::AlignedBox3d MovedBoxA(const Eigen::AlignedBox3d& box_A, double grow) const;
   const Vector3d& nB(int f) const { return B_.poly().faces()[f].normal_P; }
   Vector3d pA_of_edge(int e, int end) const {
     const auto& edge = A_.poly().edges()[e];
@@ -121,6 +156,9 @@ class ContactDetector {
   Vector3d OutwardA(ElementRef e) const;
   Vector3d OutwardB(ElementRef e) const;
 
+  // Sizes the per-query stamps and starts a new epoch.
+  void StartQuery();
+  // The reference path: all of A transformed and boxed, A's tree refitted.
   void TransformA();
   void BoxesA();
   // Calls visit(a', b') for the pair (a, b) of tree items and the pairs of the vertices that
@@ -130,7 +168,10 @@ class ContactDetector {
   // True when a face of one pair member has the other member wholly beyond the tolerance on
   // one side of its plane (a cheap reject before the exact tests).
   bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
+  // Offers the pair of A's and B's tree items (and their riding vertices) whose boxes overlap.
+  void AddCandidates(int item_a, int item_b);
   void BroadPhase();
+  void BroadPhaseReference();
   void Touching();
   void Principal();
   void ElementaryContacts();
@@ -140,7 +181,28 @@ class ContactDetector {
   void ParallelEdgeEcs(const PrincipalContact& pc, int ipc);
   void DegenerateEcs(const PrincipalContact& pc, int ipc);
   void Penetration();
+  // The vertices of one part (0: A, 1: B) inside the other, into ws_.marks[part].inside,
+  // ascending: every vertex (reference), or those near the other part and those joined to
+  // them by edges and faces that come near nothing of it (the flood of docs/contacts.md).
+  void InsideVertices(int part);
+  bool VertexInside(int part, int v) const;
   void Distance();
+  // The nearest-element searches of the distance step, each offering its pairs to `best`.
+  struct Nearest {
+    double best = kInf;
+    ElementRef a, b;
+    Vector3d pa = Vector3d::Zero(), pb = Vector3d::Zero();  // in B's frame
+    void Offer(double d, ElementRef ea, ElementRef eb, const Vector3d& p_a, const Vector3d& p_b) {
+      // Prefer strictly nearer pairs; on a tie keep the first found, deterministic.
+      if (d < best * (1 - 1e-12)) best = d, a = ea, b = eb, pa = p_a, pb = p_b;
+    }
+  };
+  void NearestFromVertexA(int v, Nearest& n) const;
+  void NearestFromVertexB(int w, Nearest& n) const;
+  void NearestFromEdgeA(int e, Nearest& n) const;
+  // The least distance over the pairs of A's item and B's item and their riding vertices,
+  // with the searches that reach it noted in ws_.near_searches (bound: prune above this).
+  void NearestPairs(int item_a, int item_b, double* best, double slack) const;
   void ToWorld();
 
   // Whether elements a (of A) and b (of B) touch, by the rule of their kinds' pair.
@@ -171,7 +233,20 @@ class ContactDetector {
   const Pose& X_WB_;
   const Pose X_BA_;
   const Pose X_AB_;
+  const Eigen::Matrix3d abs_R_BA_;
   const double tol_;
+  const QueryPath path_;
+  // Whether a step takes the brute-force path, for a part of `size` against the step's limit.
+  bool BruteForce(int size, int small) const {
+    return path_ == QueryPath::kReference || (path_ == QueryPath::kAuto && size <= small);
+  }
+  // Below these sizes the brute-force steps are the faster ones (they give the same results):
+  // A's elements for the broad phase (moving and refitting all of A's boxes beats moving the
+  // tree's boxes as it goes), a part's vertices for penetration, and the vertices and edges
+  // of both parts for the distance.
+  static constexpr int kSmallBroadPhase = 128;
+  static constexpr int kSmallPenetration = 64;
+  static constexpr int kSmallDistance = 128;
   ContactWorkspace& ws_;
   ContactResult& r_;
 };
@@ -196,5 +271,10 @@ void ContactDetector::ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit)
     }
   }
 }
+
+// DetectContacts by the given path (for tests: kAuto is DetectContacts itself).
+void DetectContactsBy(QueryPath path, const ContactGeometry& a, const ContactGeometry& b,
+                      const Pose& X_WA, const Pose& X_WB, const ContactOptions& options,
+                      ContactWorkspace& workspace, ContactResult& result);
 
 }  // namespace cfverify::contact::internal

@@ -82,6 +82,23 @@ class AabbTree {
   template <typename Visit>
   void QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visit&& visit) const;
 
+  // Dual traversal with this tree in its own frame: to_other(box) returns a box, in other's
+  // frame, that holds everything `box` holds (a part's boxes moved by a rotation and a
+  // translation, grown as the query needs: the centre moved, the half sizes multiplied by the
+  // rotation's absolute values). Calls visit(item, other_item, other_item_box) for every pair
+  // whose converted and other boxes overlap: a superset of the pairs whose exact boxes do,
+  // which visit tests itself. Cost: the node pairs whose boxes overlap, never n or m.
+  template <typename ToOther, typename Visit>
+  void QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&& visit) const;
+
+  // Nearest-pair search with this tree in its own frame (to_other as above): calls
+  // visit(item, other_item) for the item pairs whose converted boxes lie within bound() of
+  // each other, nearer node pairs first; `bound` is re-read after every visit, so it may
+  // shrink as the search goes.
+  template <typename ToOther, typename Bound, typename Visit>
+  void QueryPairsNearMoved(const AabbTree& other, ToOther&& to_other, Bound&& bound,
+                           Visit&& visit) const;
+
  private:
   struct Node {
     Eigen::AlignedBox3d box;
@@ -317,6 +334,92 @@ void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visi
       stack[top++] = {ia, b.right};
       stack[top++] = {ia, b.left};
     }
+  }
+}
+
+template <typename ToOther, typename Visit>
+void AabbTree::QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&& visit) const {
+  if (nodes_.empty() || other.nodes_.empty()) return;
+  std::array<std::array<int, 2>, kMaxStack> stack;
+  int top = 0;
+  stack[top++] = {0, 0};
+  while (top > 0) {
+    const auto [ia, ib] = stack[--top];
+    const Node& a = nodes_[ia];
+    const Node& b = other.nodes_[ib];
+    const Eigen::AlignedBox3d box_a = to_other(a.box);
+    if (!BoxesOverlap(box_a, b.box)) continue;
+    if (a.count > 0 && b.count > 0) {
+      // Two leaves: the other's items that meet this whole leaf, then item by item.
+      std::array<int, kLeafSize> near;
+      int num_near = 0;
+      for (int j = b.first; j < b.first + b.count; ++j) {
+        if (BoxesOverlap(box_a, other.item_boxes_[j])) near[num_near++] = j;
+      }
+      for (int i = a.first; i < a.first + a.count && num_near > 0; ++i) {
+        const Eigen::AlignedBox3d box = a.count == 1 ? box_a : to_other(item_boxes_[i]);
+        if (!BoxesOverlap(box, b.box)) continue;
+        for (int k = 0; k < num_near; ++k) {
+          const int j = near[k];
+          if (BoxesOverlap(box, other.item_boxes_[j])) {
+            visit(items_[i], other.items_[j], other.item_boxes_[j]);
+          }
+        }
+      }
+    } else if (SplitFirst(a, a.box, b, b.box)) {
+      stack[top++] = {a.right, ib};
+      stack[top++] = {a.left, ib};
+    } else {
+      stack[top++] = {ia, b.right};
+      stack[top++] = {ia, b.left};
+    }
+  }
+}
+
+template <typename ToOther, typename Bound, typename Visit>
+void AabbTree::QueryPairsNearMoved(const AabbTree& other, ToOther&& to_other, Bound&& bound,
+                                   Visit&& visit) const {
+  if (nodes_.empty() || other.nodes_.empty()) return;
+  auto within = [&bound](double d2) {
+    const double b = bound();
+    return d2 <= b * b;
+  };
+  struct Entry {
+    int a, b;
+    double d2;  // lower bound of the squared distance, known when pushed
+  };
+  std::array<Entry, 2 * kMaxStack> stack;
+  int top = 0;
+  stack[top++] = {0, 0, BoxesSquaredDistance(to_other(nodes_[0].box), other.nodes_[0].box)};
+  while (top > 0) {
+    const Entry e = stack[--top];
+    if (!within(e.d2)) continue;
+    const Node& a = nodes_[e.a];
+    const Node& b = other.nodes_[e.b];
+    if (a.count > 0 && b.count > 0) {
+      for (int i = a.first; i < a.first + a.count; ++i) {
+        const Eigen::AlignedBox3d box = to_other(item_boxes_[i]);
+        if (!within(BoxesSquaredDistance(box, b.box))) continue;
+        for (int j = b.first; j < b.first + b.count; ++j) {
+          if (within(BoxesSquaredDistance(box, other.item_boxes_[j]))) {
+            visit(items_[i], other.items_[j]);
+          }
+        }
+      }
+      continue;
+    }
+    // Split one node; push the farther child pair first so that the nearer one goes first.
+    Entry l, r;
+    if (SplitFirst(a, a.box, b, b.box)) {
+      l = {a.left, e.b, BoxesSquaredDistance(to_other(nodes_[a.left].box), b.box)};
+      r = {a.right, e.b, BoxesSquaredDistance(to_other(nodes_[a.right].box), b.box)};
+    } else {
+      const Eigen::AlignedBox3d box_a = to_other(a.box);
+      l = {e.a, b.left, BoxesSquaredDistance(box_a, other.nodes_[b.left].box)};
+      r = {e.a, b.right, BoxesSquaredDistance(box_a, other.nodes_[b.right].box)};
+    }
+    stack[top++] = l.d2 <= r.d2 ? r : l;
+    stack[top++] = l.d2 <= r.d2 ? l : r;
   }
 }
 

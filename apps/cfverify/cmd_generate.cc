@@ -81,6 +81,8 @@ void RegisterGenerateCommand(CLI::App& app, CliContext& ctx) {
                  {"hypotheses", stats.hypotheses},
                  {"confirmed_arcs", stats.confirmed_arcs},
                  {"relaxation_steps", stats.relaxation_steps},
+                 {"settle_steps", stats.settle_steps},
+                 {"settle_seconds", stats.settle_seconds},
                  {"seconds", stats.seconds},
                  {"relaxation_seconds", stats.relaxation_seconds},
                  {"seed", options.seed},

@@ -272,18 +272,50 @@ void EnsureJacobian(const ControllerModel& m, ControllerWorkspace& ws, const Vec
   ws.J_valid = true;
 }
 
+// The neighbour list: one query lists the ECs outside the closure of the allowed PCs within
+// its reach, influence_distance + N * max_step (N = unintended_refresh_steps), so that none of
+// the others can come within the influence distance in the next N steps of at most max_step.
+// With adaptive steps (probe_long) the reach is at least influence_distance + 2 * probe, and
+// the refresh also sets the step limit: with d the distance of the nearest listed EC (the reach
+// when there is none), A may travel d - influence_distance before the next refresh, so that no
+// EC outside the allowed closures, listed or not, comes within the influence distance; each
+// step is at most half of that and at most the probe. Below max_step the fixed step takes over
+// (the listed ECs are then tracked as always). The next probe doubles the step limit, or falls
+// back to max_step when an EC was within the fixed step's reach.
 void RefreshUnintended(const ControllerModel& m, ControllerWorkspace& ws, const MotionTask& task,
-                       const Pose& X_WA) {
+                       const Pose& X_WA, bool probe_long) {
   const auto& P = m.params();
-  const double skin = P.unintended_refresh_steps * m.max_step();
-  contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),
-                          ContactOptions{P.influence_distance + skin, false}, ws.contact_ws,
+  const double s0 = m.max_step();
+  const double short_reach = P.influence_distance + P.unintended_refresh_steps * s0;
+  const double probe = std::max(s0, ws.probe_step);
+  const double reach =
+      probe_long ? std::max(short_reach, P.influence_distance + 2.0 * probe) : short_reach;
+  contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(), ContactOptions{reach, false}, ws.contact_ws,
                           ws.near);
   ws.unintended.clear();
+  double nearest = reach;
   for (const ElementaryContact& ec : ws.near.ecs) {
-    if (!Allowed(m, task, ec.a, ec.b)) ws.unintended.push_back(TrackedEc::From(ec, X_WA, m.X_WB()));
+    if (Allowed(m, task, ec.a, ec.b)) continue;
+    ws.unintended.push_back(TrackedEc::From(ec, X_WA, m.X_WB()));
+    nearest = std::min(nearest, ec.distance);
   }
   ws.steps_since_refresh = 0;
+  ws.travelled = 0.0;
+  ws.step_limit = s0;
+  if (!probe_long) return;
+  ws.travel_budget = nearest - P.influence_distance;
+  const double step = std::min(probe, 0.5 * ws.travel_budget);
+  if (step > s0) ws.step_limit = step;
+  ws.probe_step = nearest < short_reach ? s0 : std::min(P.max_long_step, 2.0 * ws.step_limit);
+}
+
+// Whether this step may be longer than max_step: adaptive steps on, no relaxation ECs to break
+// (the instantaneous relaxation ends at break_distance), no escape under way, and for now a
+// free A only (a held A's links would need their own clearance).
+bool LongStepAllowed(const ControllerModel& m, const ControllerWorkspace& ws,
+                     const MotionTask& task, const StepCommand& command) {
+  return m.params().adaptive_steps && !m.held() && ws.short_steps_left == 0 &&
+         task.relaxation.empty() && command.attractor_on && command.random_force_W.isZero();
 }
 
 StepOutcome Fail(StepOutcome out, MotionStatus reason) {
@@ -330,7 +362,9 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   const auto& P = m.params();
   contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
                           ContactOptions{P.contact_tolerance, false}, ws.contact_ws, ws.contacts);
-  RefreshUnintended(m, ws, task, state.X_WA);
+  ws.probe_step = m.max_step();
+  ws.short_steps_left = 0;
+  RefreshUnintended(m, ws, task, state.X_WA, /*probe_long=*/false);
   ws.steps_since_refresh = P.unintended_refresh_steps;
   if (ws.springs.capacity() <
       64 + 2 * ws.near.ecs.size() + task.goal_points.size() + task.relaxation.size()) {
@@ -445,11 +479,18 @@ bool BuildWrench(const ControllerModel& m, ControllerWorkspace& ws, const Motion
     ws.springs.push_back(
         MakeSpring(role(SpringRole::kRelaxation), SpringRole::kRelaxation, pa, pb, nn));
   }
-  if (task.avoid_unintended) {
-    if (ws.steps_since_refresh >= P.unintended_refresh_steps) {
-      RefreshUnintended(m, ws, task, state.X_WA);
-    }
+  // The neighbour list serves the unintended springs and the adaptive step limit.
+  const bool long_step = LongStepAllowed(m, ws, task, command);
+  if (task.avoid_unintended || long_step) {
+    // Due every N steps, and after long steps as soon as the next one could use up the travel
+    // budget of the last refresh.
+    const bool due =
+        ws.steps_since_refresh >= P.unintended_refresh_steps ||
+        (ws.step_limit > m.max_step() && ws.travelled + ws.step_limit > ws.travel_budget);
+    if (due) RefreshUnintended(m, ws, task, state.X_WA, long_step);
     ++ws.steps_since_refresh;
+  }
+  if (task.avoid_unintended) {
     for (const TrackedEc& t : ws.unintended) {
       t.Evaluate(state.X_WA, X_WB, &pa, &pb, &nn, &x);
       if (x < P.influence_distance) {
@@ -561,14 +602,27 @@ std::optional<MotionStatus> CheckState(const ControllerModel& m, ControllerWorks
   return std::nullopt;
 }
 
-// Step 5: moves A by the twist t_next, by at most max_step for any of its points:
-// |v_C| + |w| max_radius bounds the speed of every point of A. A held A moves through its joints.
+// Step 5: moves A by the twist t_next over the time step h, by at most `limit` for any of its
+// points: |v_C| + |w| max_radius bounds the speed of every point of A. A long step (limit >
+// max_step) also keeps its turn small enough that the springs' linearisation stays exact to a
+// tenth of the tolerance: a point at radius r strays r (1 - cos a) <= r a^2 / 2 from the
+// tangent the springs see, so r_max a <= sqrt(0.2 tol r_max). A held A moves through its joints.
 void MoveA(const ControllerModel& m, ControllerWorkspace& ws, const Matrix6d& Minv, Vector6d t_next,
-           MotionState& state, StepOutcome& out) {
+           double h, double limit, MotionState& state, StepOutcome& out) {
   const ControllerParams& P = m.params();
-  const double h = P.time_step;
   auto largest_step = [&](const Vector6d& t) {
     return h * (t.head<3>().norm() + t.tail<3>().norm() * m.max_radius());
+  };
+  auto scale_for = [&](const Vector6d& t) {
+    const double d = largest_step(t);
+    double s = d > limit ? limit / d : 1.0;
+    if (limit > m.max_step()) {
+      const double turn = s * h * t.tail<3>().norm() * m.max_radius();
+      const double turn_cap =
+          std::max(m.max_step(), std::sqrt(0.2 * P.contact_tolerance * m.max_radius()));
+      if (turn > turn_cap) s *= turn_cap / turn;
+    }
+    return s;
   };
   if (m.held()) {
     // qdot = J+ t = Js^T Minv S t; the realised twist is J qdot.
@@ -577,17 +631,15 @@ void MoveA(const ControllerModel& m, ControllerWorkspace& ws, const Matrix6d& Mi
     const Vector6d y = Minv * st;
     ws.qdot.noalias() = ws.Js.transpose() * y;
     const Vector6d t_real = ws.J * ws.qdot;
-    const double d = largest_step(t_real);
-    const double s = d > m.max_step() ? m.max_step() / d : 1.0;
-    out.displacement = s * d;
+    const double s = scale_for(t_real);
+    out.displacement = s * largest_step(t_real);
     state.q += (s * h) * ws.qdot;
     state.twist = s * t_real;
     EnsureJacobian(m, ws, state.q);
     state.X_WA = ws.X_WC_J * Eigen::Translation3d(-m.p_AC());
   } else {
-    const double d = largest_step(t_next);
-    const double s = d > m.max_step() ? m.max_step() / d : 1.0;
-    out.displacement = s * d;
+    const double s = scale_for(t_next);
+    out.displacement = s * largest_step(t_next);
     t_next *= s;
     state.twist = t_next;
     // SO(3) x R^3 with C as the reference point: C moves by h v, A turns by exp(h w) about C.
@@ -624,8 +676,12 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   // 3. Springs, wrench and stiffness.
   out.limit_spring_active = BuildWrench(m, ws, task, command, state, Minv);
 
-  // 4. Linearly implicit Euler: (M + h D + h^2 K) t+ = M t + h w.
-  const double h = P.time_step;
+  // 4. Linearly implicit Euler: (M + h D + h^2 K) t+ = M t + h w. A long step (adaptive
+  // steps) scales the time step with the step limit, so that the saturated goal force moves A
+  // by that limit, as it moves A by max_step at the time step.
+  const double limit =
+      LongStepAllowed(m, ws, task, command) ? std::max(ws.step_limit, m.max_step()) : m.max_step();
+  const double h = P.time_step * (limit / m.max_step());
   const double inertia = P.mass * P.radius_of_gyration * P.radius_of_gyration;
   Vector6d mdiag, ddiag;
   mdiag << P.mass, P.mass, P.mass, inertia, inertia, inertia;
@@ -637,7 +693,9 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   Vector6d t_next = ws.dynamics.solve(mdiag.cwiseProduct(state.twist) + h * ws.wrench);
 
   // 5. Move A.
-  MoveA(m, ws, Minv, t_next, state, out);
+  MoveA(m, ws, Minv, t_next, h, limit, state, out);
+  ws.travelled += out.displacement;
+  if (ws.short_steps_left > 0) --ws.short_steps_left;
   return out;
 }
 
@@ -758,6 +816,12 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     return result;
   };
 
+  // The state before the last step, and how far that step moved A: a long step (adaptive
+  // steps) whose end fails a check is undone, and the motion goes on from where it started
+  // with fixed steps over at least the same distance, so that every failure is one the fixed
+  // step meets too.
+  MotionState before = state, start_of_step = state;
+  double last_step = 0.0;
   for (;;) {
     command.attractor_on = escape == Escape::kNone;
     if (escape != Escape::kPush) command.random_force_W.setZero();
@@ -767,7 +831,18 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
       point.X_WA = state.X_WA;
       point.q = state.q;
     }
+    start_of_step = state;
     const StepOutcome o = Step(m, ws, task, command, state);
+    if (o.status == StepStatus::kFailed && last_step > m.max_step()) {
+      state = before;
+      ws.short_steps_left =
+          P.unintended_refresh_steps + static_cast<int>(std::ceil(last_step / m.max_step()));
+      ws.steps_since_refresh = P.unintended_refresh_steps;  // refresh where A is again
+      last_step = 0.0;
+      --result.steps;  // the undone step; the trajectory loses its start, recorded again
+      if (trajectory && !trajectory->empty()) trajectory->pop_back();
+      continue;
+    }
     if (trajectory) {
       point.cf = ws.contacts.cf;
       trajectory->push_back(std::move(point));
@@ -776,6 +851,8 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     if (o.status == StepStatus::kFailed) {
       return finish(o.reason, FailureMessage(m, task, state, o));
     }
+    before = start_of_step;
+    last_step = o.displacement;
     ++result.steps;
     if (result.steps >= max_steps) {
       return finish(MotionStatus::kStepBudget,

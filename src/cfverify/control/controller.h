@@ -256,6 +256,15 @@ class ControllerWorkspace {
   contact::ContactResult near;  // the influence-distance query of the last refresh
   std::vector<TrackedEc> unintended;
   int steps_since_refresh = 0;
+  // Adaptive steps: the longest step of a point of A until the next refresh, how far A may
+  // travel from the last refresh, how far it has, and the step the next refresh probes for.
+  double step_limit = 0.0;
+  double travel_budget = 0.0;
+  double travelled = 0.0;
+  double probe_step = 0.0;
+  // Steps left that must be of the fixed length: after a long step that ended in a failure,
+  // RunMotion undoes it and takes this many fixed steps from where it started.
+  int short_steps_left = 0;
   // Held A.
   std::unique_ptr<robot::RobotWorkspace> robot_ws;
   std::unique_ptr<robot::CollisionWorkspace> collision_ws;

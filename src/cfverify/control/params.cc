@@ -1,5 +1,6 @@
 #include "cfverify/control/params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
@@ -105,6 +106,11 @@ ControllerParams ResolveParams(const ControllerParams& in, const ParamScales& sc
   }
   AtLeast(p.max_steps, "max_steps", 1);
   AtLeast(p.max_relaxation_steps, "max_relaxation_steps", 1);
+  Scaled(p.max_long_step, "max_long_step", std::max(s, 0.01 * scales.size_a));
+  if (p.max_long_step < s) {
+    Reject("max_long_step", StrCat("a value >= max_step_fraction * contact_tolerance (", s, ")"),
+           p.max_long_step);
+  }
   return p;
 }
 
@@ -145,6 +151,8 @@ nlohmann::json ParamsToJson(const ControllerParams& p) {
       {"max_steps", p.max_steps},
       {"max_relaxation_steps", p.max_relaxation_steps},
       {"relaxation_avoids_unintended", p.relaxation_avoids_unintended},
+      {"adaptive_steps", p.adaptive_steps},
+      {"max_long_step", p.max_long_step},
   };
 }
 

@@ -120,6 +120,17 @@ struct ControllerParams {
   // has no unintended springs, so an obstacle in its way makes an unwanted contact (failure)
   // instead of deflecting it.
   bool relaxation_avoids_unintended = false;
+
+  // ---- Adaptive steps (docs/control.md, "Adaptive steps") ----
+  // Far from any unwanted contact, steps longer than s: the neighbour list's refresh measures
+  // how far the nearest element pair outside the allowed PCs' closures is, and the steps until
+  // the next refresh are as long as keeps every such pair out of the influence distance, up to
+  // max_long_step. Near one (within influence_distance + unintended_refresh_steps * s), in an
+  // instantaneous relaxation, during an escape and (held A) near a singularity, steps stay
+  // at most s. Off by default: the paper's fixed step.
+  bool adaptive_steps = false;
+  // The longest step of a point of A (m). Default 0.01 L.
+  double max_long_step = 0.0;
 };
 
 // What the scaled defaults are computed from.

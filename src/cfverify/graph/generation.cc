@@ -53,6 +53,7 @@ std::unique_ptr<ControllerModel> SettleModel(const ControllerModel& m) {
   ControllerParams p = m.params();
   p.max_step_fraction = std::max(p.max_step_fraction, 0.5);
   p.linear_damping = p.angular_damping = p.mass = 0.0;  // 0: scaled to the new largest step
+  p.adaptive_steps = false;  // the resting tests count steps of the fixed length
   return std::make_unique<ControllerModel>(m.WithParams(p));
 }
 
@@ -373,7 +374,10 @@ ContactStateGraph GenerateGraph(const ControllerModel& model, const GenerationOp
 
   // ---- Seeds ----
   const std::vector<SeedJob> seed_jobs = SeedJobs(m, options);
+  const auto t_settle = Clock::now();
   const std::vector<SettleResult> settled = SettleSeeds(m, workers, seed_jobs);
+  st.settle_seconds = std::chrono::duration<double>(Clock::now() - t_settle).count();
+  for (const SettleResult& s : settled) st.settle_steps += s.steps;
 
   ContactStateGraph graph;
   std::map<std::string, int> id_of;  // CF key -> node id

@@ -37,6 +37,8 @@ struct GenerationStats {
   int hypotheses = 0;               // neighbour hypotheses tried
   int confirmed_arcs = 0;           // arcs a relaxation confirmed
   int relaxation_steps = 0;         // controller steps in all relaxations
+  long long settle_steps = 0;       // controller steps settling the seeds
+  double settle_seconds = 0.0;      // wall time settling the seeds
   double seconds = 0.0;             // wall time
   double relaxation_seconds = 0.0;  // summed over threads
 };

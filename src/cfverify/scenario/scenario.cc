@@ -73,6 +73,8 @@ const ParamField kParamFields[] = {
     {"max_steps", &P::max_steps},
     {"max_relaxation_steps", &P::max_relaxation_steps},
     {"relaxation_avoids_unintended", &P::relaxation_avoids_unintended},
+    {"adaptive_steps", &P::adaptive_steps},
+    {"max_long_step", &P::max_long_step},
 };
 
 // ---- Reading values with their place in the document ----

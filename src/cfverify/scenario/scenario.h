@@ -123,7 +123,12 @@ struct Scenario {
   VerifySpec verify;
   std::optional<PlanSpec> plan;
   // Overrides; fields not given keep ControllerParams' defaults (0: scaled to the parts).
-  control::ControllerParams controller;
+  // A scenario's motions take adaptive steps unless its `controller` section turns them off.
+  control::ControllerParams controller = [] {
+    control::ControllerParams p;
+    p.adaptive_steps = true;
+    return p;
+  }();
   // For messages of BuildScenarioModels: "FILE:LINE" of the `controller` key ("FILE" when the
   // scenario has none), and of each field it sets, by field name.
   std::string controller_where;

@@ -116,7 +116,10 @@ TEST(Scenario, DefaultsOfAMinimalScenario) {
   EXPECT_EQ(s.verify.mode, "traversal");
   EXPECT_EQ(s.verify.arc_check, "relaxation");
   EXPECT_EQ(s.verify.configurations, 4);
-  EXPECT_EQ(control::ParamsToJson(s.controller), control::ParamsToJson({}));
+  // The library's defaults, except that a scenario's motions take adaptive steps.
+  control::ControllerParams expected;
+  expected.adaptive_steps = true;
+  EXPECT_EQ(control::ParamsToJson(s.controller), control::ParamsToJson(expected));
   EXPECT_TRUE(s.controller_keys.empty());
   EXPECT_EQ(s.controller_where, Inline().string());  // no controller key: the file alone
 }
@@ -377,11 +380,11 @@ TEST(ScenarioErrors, ObstacleNames) {
 }
 
 TEST(ScenarioErrors, ControllerKeys) {
-  EXPECT_CFV_ERROR(Parse(kMinimal + "controller:\n  contact_tol: 1e-5\n"),
-                   ErrorCode::kInvalidScenario,
-                   AllOf(HasSubstr("inline.yaml:8: controller: unknown key 'contact_tol' "
-                                   "(expected contact_tolerance, influence_distance"),
-                         HasSubstr("relaxation_avoids_unintended)")));
+  EXPECT_CFV_ERROR(
+      Parse(kMinimal + "controller:\n  contact_tol: 1e-5\n"), ErrorCode::kInvalidScenario,
+      AllOf(HasSubstr("inline.yaml:8: controller: unknown key 'contact_tol' "
+                      "(expected contact_tolerance, influence_distance"),
+            HasSubstr("relaxation_avoids_unintended, adaptive_steps, max_long_step)")));
   EXPECT_CFV_ERROR(Parse(kMinimal + "controller:\n  max_steps: 1.5\n"), ErrorCode::kInvalidScenario,
                    HasSubstr("inline.yaml:8: controller.max_steps: expected an integer, got 1.5"));
   EXPECT_CFV_ERROR(Parse(kMinimal + "controller:\n  check_link_collisions: 1\n"),

@@ -19,6 +19,7 @@ using cfverify::bench::CubeVsHoleBlock;
 using cfverify::bench::MakeScene;
 using cfverify::bench::PegInHole;
 using cfverify::bench::Scene;
+using cfverify::geometry::MakeIcosphereMesh;
 using cfverify::geometry::TriangleMesh;
 using Eigen::AngleAxisd;
 using Eigen::Vector3d;
@@ -93,44 +94,6 @@ BENCHMARK(BM_FclDistance_CubeVsHoleBlock);
 BENCHMARK(BM_Contacts_AghPegInHole);
 BENCHMARK(BM_FclDistance_AghPegInHole);
 
-// An icosphere of radius r with `levels` subdivisions: 20 * 4^levels triangles, each its own
-// face in the B-rep.
-TriangleMesh Icosphere(double r, int levels) {
-  TriangleMesh m;
-  m.source = "icosphere";
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  for (const Vector3d& v :
-       {Vector3d(-1, t, 0), Vector3d(1, t, 0), Vector3d(-1, -t, 0), Vector3d(1, -t, 0),
-        Vector3d(0, -1, t), Vector3d(0, 1, t), Vector3d(0, -1, -t), Vector3d(0, 1, -t),
-        Vector3d(t, 0, -1), Vector3d(t, 0, 1), Vector3d(-t, 0, -1), Vector3d(-t, 0, 1)}) {
-    m.vertices_P.push_back(v.normalized() * r);
-  }
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int level = 0; level < levels; ++level) {
-    std::map<std::pair<int, int>, int> midpoints;
-    auto mid = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = midpoints.find(key);
-      if (it != midpoints.end()) return it->second;
-      m.vertices_P.push_back((m.vertices_P[a] + m.vertices_P[b]).normalized() * r);
-      return midpoints[key] = static_cast<int>(m.vertices_P.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> next;
-    for (const auto& tri : m.triangles) {
-      const int ab = mid(tri[0], tri[1]), bc = mid(tri[1], tri[2]), ca = mid(tri[2], tri[0]);
-      next.push_back({tri[0], ab, ca});
-      next.push_back({tri[1], bc, ab});
-      next.push_back({tri[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles = std::move(next);
-  }
-  return m;
-}
-
 // Two spheres of 20 * 4^levels triangles each, one resting on the other (a vertex of A near a
 // face of B) and just apart. Without a broad phase the cost would grow with the product of the
 // element counts (x16 per level); with it, about linearly.
@@ -138,7 +101,7 @@ void BM_Contacts_Icospheres(benchmark::State& state) {
   const int levels = static_cast<int>(state.range(0));
   static std::map<int, Scene> scenes;
   if (!scenes.count(levels)) {
-    const TriangleMesh sphere = Icosphere(0.05, levels);
+    const TriangleMesh sphere = MakeIcosphereMesh(0.05, levels);
     scenes[levels] = MakeScene(
         sphere, sphere,
         {At({0, 0, 0.1}), At({0.0, 0.0, 0.1005}),
@@ -151,7 +114,7 @@ BENCHMARK(BM_Contacts_Icospheres)->DenseRange(2, 5);
 
 void BM_FclDistance_Icospheres(benchmark::State& state) {
   const int levels = static_cast<int>(state.range(0));
-  const TriangleMesh sphere = Icosphere(0.05, levels);
+  const TriangleMesh sphere = MakeIcosphereMesh(0.05, levels);
   Scene s = MakeScene(sphere, sphere, {At({0, 0, 0.1}), At({0.0, 0.0, 0.1005})});
   RunFclDistance(state, s);
   state.counters["triangles"] = 20 << (2 * levels);

@@ -14,18 +14,12 @@ using Eigen::AngleAxisd;
 using Eigen::Vector3d;
 using testing::At;
 using testing::BoxPart;
+using testing::PoseDistance;
 
 ControllerParams Adaptive() {
   ControllerParams p;
   p.adaptive_steps = true;
   return p;
-}
-
-// Largest distance between the corners of A at two poses.
-double PoseDistance(const ControllerModel& m, const Pose& X0, const Pose& X1) {
-  double d = 0.0;
-  for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X0 * p - X1 * p).norm());
-  return d;
 }
 
 // Pose interpolation of A's reference frame: C on the segment, the rotation by slerp.

@@ -152,6 +152,7 @@ void ControllerModel::Init(const ControllerParams& params) {
   if (held_) scales.default_arm_length = held_->LongestLever();
   params_ = ResolveParams(params, scales);
   max_step_ = params_.max_step_fraction * params_.contact_tolerance;
+  max_long_turn_ = std::max(max_step_, std::sqrt(0.2 * params_.contact_tolerance * max_radius_));
   roles_ = MakeRoleTable(params_);
 }
 
@@ -618,9 +619,7 @@ void MoveA(const ControllerModel& m, ControllerWorkspace& ws, const Matrix6d& Mi
     double s = d > limit ? limit / d : 1.0;
     if (limit > m.max_step()) {
       const double turn = s * h * t.tail<3>().norm() * m.max_radius();
-      const double turn_cap =
-          std::max(m.max_step(), std::sqrt(0.2 * P.contact_tolerance * m.max_radius()));
-      if (turn > turn_cap) s *= turn_cap / turn;
+      if (turn > m.max_long_turn()) s *= m.max_long_turn() / turn;
     }
     return s;
   };

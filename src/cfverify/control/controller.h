@@ -121,6 +121,10 @@ class ControllerModel {
   // The corners of A's bounding box (A's frame): the points of a pose goal.
   const std::array<Eigen::Vector3d, 8>& anchors_A() const { return anchors_A_; }
   double max_step() const { return max_step_; }  // largest step of a point of A, m
+  // Adaptive steps: the largest turn of a long step, as the displacement of A's farthest point
+  // (max(max_step, sqrt(0.2 tol max_radius)), m): the springs' linearisation stays exact to a
+  // tenth of the tolerance.
+  double max_long_turn() const { return max_long_turn_; }
   const std::array<RoleSpec, kNumSpringRoles>& roles() const { return roles_; }
 
  private:
@@ -135,6 +139,7 @@ class ControllerModel {
   double max_radius_ = 0.0;
   std::array<Eigen::Vector3d, 8> anchors_A_;
   double max_step_ = 0.0;
+  double max_long_turn_ = 0.0;
   std::array<RoleSpec, kNumSpringRoles> roles_;
 };
 

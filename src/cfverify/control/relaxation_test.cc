@@ -26,6 +26,7 @@ using testing::At;
 using testing::BoxPart;
 using testing::EdgeBetween;
 using testing::FaceWithNormal;
+using testing::PoseDistance;
 using testing::RotatedAbout;
 
 using namespace testing;  // the scenes and cases of test_cases.h
@@ -34,12 +35,6 @@ ContactFormation Detect(const ControllerModel& m, const Pose& X_WA) {
   return contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),
                                  {m.params().contact_tolerance, false})
       .cf;
-}
-
-double PoseDistance(const ControllerModel& m, const Pose& X0, const Pose& X1) {
-  double d = 0.0;
-  for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X0 * p - X1 * p).norm());
-  return d;
 }
 
 int StepsOfPhase(const RelaxationResult& r, int phase) { return r.steps[phase - 1]; }

@@ -3,6 +3,7 @@
 // Shared helpers of the control layer's tests and benchmark: parts, poses, element lookups by
 // geometry, a slab with a block on it, the Kuka 361 holding A.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +45,13 @@ inline std::shared_ptr<const ContactGeometry> BoxPart(const Vector3d& size) {
 inline std::shared_ptr<const ContactGeometry> FilePart(const std::string& relative,
                                                        double scale = 1.0) {
   return Part(geometry::LoadTriangleMesh(DataDir() / relative, scale));
+}
+
+// Largest distance between the corners of A (its bounding box's) at two poses.
+inline double PoseDistance(const ControllerModel& m, const Pose& X0, const Pose& X1) {
+  double d = 0.0;
+  for (const Vector3d& p : m.anchors_A()) d = std::max(d, (X0 * p - X1 * p).norm());
+  return d;
 }
 
 inline Pose At(const Vector3d& p, const Matrix3d& R = Matrix3d::Identity()) {

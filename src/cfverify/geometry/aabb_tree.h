@@ -111,6 +111,12 @@ class AabbTree {
   // Which node of a pair to split: this one unless it is a leaf or the other is larger.
   static bool SplitFirst(const Node& a, const Eigen::AlignedBox3d& box_a, const Node& b,
                          const Eigen::AlignedBox3d& box_b);
+  // The dual traversal of QueryPairs and QueryPairsMoved: node_box(n) is this tree's node n in
+  // other's frame, split_box(n) the box whose size decides which node to split, item_box(i,
+  // leaf, leaf_box) the box of item slot i in other's frame; visit(i, j) gets item slots.
+  template <typename NodeBox, typename SplitBox, typename ItemBox, typename Visit>
+  void DualTraverse(const AabbTree& other, NodeBox&& node_box, SplitBox&& split_box,
+                    ItemBox&& item_box, Visit&& visit) const;
 
   // Leaves of 8: for parts of tens of elements a leaf's brute force beats deeper traversals.
   static constexpr int kLeafSize = 8;
@@ -301,8 +307,9 @@ inline bool AabbTree::SplitFirst(const Node& a, const Eigen::AlignedBox3d& box_a
   return box_a.sizes().sum() >= box_b.sizes().sum();
 }
 
-template <typename Visit>
-void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visit&& visit) const {
+template <typename NodeBox, typename SplitBox, typename ItemBox, typename Visit>
+void AabbTree::DualTraverse(const AabbTree& other, NodeBox&& node_box, SplitBox&& split_box,
+                            ItemBox&& item_box, Visit&& visit) const {
   if (nodes_.empty() || other.nodes_.empty()) return;
   std::array<std::array<int, 2>, kMaxStack> stack;
   int top = 0;
@@ -311,43 +318,7 @@ void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visi
     const auto [ia, ib] = stack[--top];
     const Node& a = nodes_[ia];
     const Node& b = other.nodes_[ib];
-    if (!BoxesOverlap(mine.nodes[ia], b.box)) continue;
-    if (a.count > 0 && b.count > 0) {
-      // Two leaves: the other's items that meet this whole leaf, then item by item.
-      std::array<int, kLeafSize> near;
-      int num_near = 0;
-      for (int j = b.first; j < b.first + b.count; ++j) {
-        if (BoxesOverlap(mine.nodes[ia], other.item_boxes_[j])) near[num_near++] = j;
-      }
-      for (int i = a.first; i < a.first + a.count && num_near > 0; ++i) {
-        const Eigen::AlignedBox3d& box = mine.items[i];
-        if (!BoxesOverlap(box, b.box)) continue;
-        for (int k = 0; k < num_near; ++k) {
-          const int j = near[k];
-          if (BoxesOverlap(box, other.item_boxes_[j])) visit(items_[i], other.items_[j]);
-        }
-      }
-    } else if (SplitFirst(a, mine.nodes[ia], b, b.box)) {
-      stack[top++] = {a.right, ib};
-      stack[top++] = {a.left, ib};
-    } else {
-      stack[top++] = {ia, b.right};
-      stack[top++] = {ia, b.left};
-    }
-  }
-}
-
-template <typename ToOther, typename Visit>
-void AabbTree::QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&& visit) const {
-  if (nodes_.empty() || other.nodes_.empty()) return;
-  std::array<std::array<int, 2>, kMaxStack> stack;
-  int top = 0;
-  stack[top++] = {0, 0};
-  while (top > 0) {
-    const auto [ia, ib] = stack[--top];
-    const Node& a = nodes_[ia];
-    const Node& b = other.nodes_[ib];
-    const Eigen::AlignedBox3d box_a = to_other(a.box);
+    decltype(auto) box_a = node_box(ia);  // a reference where node_box gives one
     if (!BoxesOverlap(box_a, b.box)) continue;
     if (a.count > 0 && b.count > 0) {
       // Two leaves: the other's items that meet this whole leaf, then item by item.
@@ -357,16 +328,14 @@ void AabbTree::QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&
         if (BoxesOverlap(box_a, other.item_boxes_[j])) near[num_near++] = j;
       }
       for (int i = a.first; i < a.first + a.count && num_near > 0; ++i) {
-        const Eigen::AlignedBox3d box = a.count == 1 ? box_a : to_other(item_boxes_[i]);
+        decltype(auto) box = item_box(i, a, box_a);
         if (!BoxesOverlap(box, b.box)) continue;
         for (int k = 0; k < num_near; ++k) {
           const int j = near[k];
-          if (BoxesOverlap(box, other.item_boxes_[j])) {
-            visit(items_[i], other.items_[j], other.item_boxes_[j]);
-          }
+          if (BoxesOverlap(box, other.item_boxes_[j])) visit(i, j);
         }
       }
-    } else if (SplitFirst(a, a.box, b, b.box)) {
+    } else if (SplitFirst(a, split_box(ia), b, b.box)) {
       stack[top++] = {a.right, ib};
       stack[top++] = {a.left, ib};
     } else {
@@ -374,6 +343,29 @@ void AabbTree::QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&
       stack[top++] = {ia, b.left};
     }
   }
+}
+
+template <typename Visit>
+void AabbTree::QueryPairs(const AabbTreeBoxes& mine, const AabbTree& other, Visit&& visit) const {
+  auto node_box = [&](int n) -> const Eigen::AlignedBox3d& { return mine.nodes[n]; };
+  DualTraverse(
+      other, node_box, node_box,
+      [&](int i, const Node&, const Eigen::AlignedBox3d&) -> const Eigen::AlignedBox3d& {
+        return mine.items[i];
+      },
+      [&](int i, int j) { visit(items_[i], other.items_[j]); });
+}
+
+template <typename ToOther, typename Visit>
+void AabbTree::QueryPairsMoved(const AabbTree& other, ToOther&& to_other, Visit&& visit) const {
+  DualTraverse(
+      other, [&](int n) { return to_other(nodes_[n].box); },
+      [&](int n) -> const Eigen::AlignedBox3d& { return nodes_[n].box; },
+      [&](int i, const Node& leaf, const Eigen::AlignedBox3d& leaf_box) {
+        // A leaf of one item: its box is the leaf's, already converted.
+        return leaf.count == 1 ? leaf_box : to_other(item_boxes_[i]);
+      },
+      [&](int i, int j) { visit(items_[i], other.items_[j], other.item_boxes_[j]); });
 }
 
 template <typename ToOther, typename Bound, typename Visit>

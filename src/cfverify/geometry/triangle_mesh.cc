@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <assimp/scene.h>
@@ -313,6 +314,48 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
                     {0, 4, 6}, {0, 6, 2},   // -x
                     {1, 3, 7}, {1, 7, 5}};  // +x
   return mesh;
+}
+
+TriangleMesh MakeIcosphereMesh(double r, int levels) {
+  if (!std::isfinite(r) || r <= 0.0 || levels < 0 || levels > 10) {
+    throw Error(ErrorCode::kInvalidArgument,
+                StrCat("icosphere: expected a finite radius > 0 and levels in [0, 10], got ", r,
+                       ", ", levels));
+  }
+  TriangleMesh m;
+  m.source = "icosphere";
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  for (const Eigen::Vector3d& v :
+       {Eigen::Vector3d(-1, t, 0), Eigen::Vector3d(1, t, 0), Eigen::Vector3d(-1, -t, 0),
+        Eigen::Vector3d(1, -t, 0), Eigen::Vector3d(0, -1, t), Eigen::Vector3d(0, 1, t),
+        Eigen::Vector3d(0, -1, -t), Eigen::Vector3d(0, 1, -t), Eigen::Vector3d(t, 0, -1),
+        Eigen::Vector3d(t, 0, 1), Eigen::Vector3d(-t, 0, -1), Eigen::Vector3d(-t, 0, 1)}) {
+    m.vertices_P.push_back(v.normalized() * r);
+  }
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> midpoints;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = midpoints.find(key);
+      if (it != midpoints.end()) return it->second;
+      m.vertices_P.push_back((m.vertices_P[a] + m.vertices_P[b]).normalized() * r);
+      return midpoints[key] = static_cast<int>(m.vertices_P.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& tri : m.triangles) {
+      const int ab = mid(tri[0], tri[1]), bc = mid(tri[1], tri[2]), ca = mid(tri[2], tri[0]);
+      next.push_back({tri[0], ab, ca});
+      next.push_back({tri[1], bc, ab});
+      next.push_back({tri[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  return m;
 }
 
 }  // namespace cfverify::geometry

@@ -38,4 +38,9 @@ const std::vector<std::string>& SupportedMeshExtensions();
 // Throws Error(kInvalidArgument) unless every side is finite and > 0.
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size);
 
+// A sphere of radius r (metres) centred on its frame: the icosahedron subdivided `levels`
+// times, 20 * 4^levels triangles, vertices on the sphere. Throws Error(kInvalidArgument) unless
+// r is finite and > 0 and levels is in [0, 10].
+TriangleMesh MakeIcosphereMesh(double r, int levels);
+
 }  // namespace cfverify::geometry

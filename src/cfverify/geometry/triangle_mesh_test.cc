@@ -182,5 +182,31 @@ TEST(TriangleMeshTest, BoxMeshRejectsNonPositiveSides) {
                    HasSubstr("every side length must be finite and > 0"));
 }
 
+TEST(TriangleMeshTest, IcosphereIsAClosedSphereOfTheRightSize) {
+  for (int levels = 0; levels <= 3; ++levels) {
+    const TriangleMesh m = MakeIcosphereMesh(0.05, levels);
+    const int faces = 20 << (2 * levels);
+    ASSERT_EQ(static_cast<int>(m.triangles.size()), faces);
+    // Closed genus 0 (V - E + F = 2 with E = 3F / 2): every midpoint shared by two triangles.
+    EXPECT_EQ(static_cast<int>(m.vertices_P.size()), faces / 2 + 2);
+    Vec3 sum = Vec3::Zero();
+    for (const Vec3& v : m.vertices_P) {
+      EXPECT_NEAR(v.norm(), 0.05, 1e-15);
+      sum += v;
+    }
+    EXPECT_LT(sum.norm(), 1e-12);  // centred
+    // Outward: each triangle's normal points away from the centre.
+    for (const auto& t : m.triangles) {
+      const Vec3& a = m.vertices_P[t[0]];
+      const Vec3 n = (m.vertices_P[t[1]] - a).cross(m.vertices_P[t[2]] - a);
+      ASSERT_GT(n.dot(a), 0.0);
+    }
+  }
+  EXPECT_CFV_ERROR(MakeIcosphereMesh(0.0, 1), ErrorCode::kInvalidArgument,
+                   HasSubstr("icosphere: expected a finite radius > 0"));
+  EXPECT_CFV_ERROR(MakeIcosphereMesh(1.0, -1), ErrorCode::kInvalidArgument,
+                   HasSubstr("levels in [0, 10]"));
+}
+
 }  // namespace
 }  // namespace cfverify::geometry

@@ -126,10 +126,11 @@ expect demo_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tm
 expect demo_svg 0 '<svg' -- cat "$tmp/demo/cube_in_corner/graph.svg"
 expect demo_no_temporaries 0 '^none$' -- bash -c "ls -A '$tmp/demo' '$tmp/demo/peg_in_hole' | grep -q '^\\.' || echo none"
 expect demo_json 0 '"feasible_arcs"' -- "$bin" demo -o "$tmp/demo2" --json
-# generate: the graph of a scenario's parts, then validated against them by the graph command
+# generate: the graph of a scenario's parts, then validated against them by the graph command at the
+# scenario's contact tolerance (controller.contact_tolerance: 2e-5)
 full=$data/scenarios/test/full.yaml
 expect generate_full 0 '"confirmed_arcs"' -- "$bin" generate "$full" -o "$tmp/g.json" --json
-expect generate_then_validate 0 'free node' -- "$bin" graph --in "$tmp/g.json" --a "$peg" --scale-a 0.001 --b "$block" --scale-b 0.001
+expect generate_then_validate 0 'free node' -- "$bin" graph --in "$tmp/g.json" --a "$peg" --scale-a 0.001 --b "$block" --scale-b 0.001 --tolerance 2e-5
 expect generate_threads_identical 0 '^same$' -- bash -c "'$bin' generate '$full' -o '$tmp/g1.json' --threads 1 >/dev/null && '$bin' generate '$full' -o '$tmp/g2.json' --threads 2 >/dev/null && cmp -s '$tmp/g1.json' '$tmp/g2.json' && echo same"
 expect generate_no_scenario nonzero 'no such scenario file' -- "$bin" generate "$tmp/none.yaml" -o "$tmp/g3.json"
 

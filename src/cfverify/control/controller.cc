@@ -814,12 +814,20 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     result.final_cf = ws.contacts.cf;
     return result;
   };
+  // The ends found after a step (step budget, rest): Step checked the state it started from,
+  // not the one it moved A to, so the motion ends where it was last checked, where ws.contacts
+  // and final_cf were measured.
+  MotionState start_of_step = state;
+  auto finish_at_last_check = [&](MotionStatus status, std::string message) {
+    state = start_of_step;
+    return finish(status, std::move(message));
+  };
 
   // The state before the last step, and how far that step moved A: a long step (adaptive
   // steps) whose end fails a check is undone, and the motion goes on from where it started
   // with fixed steps over at least the same distance, so that every failure is one the fixed
   // step meets too.
-  MotionState before = state, start_of_step = state;
+  MotionState before = state;
   double last_step = 0.0;
   for (;;) {
     command.attractor_on = escape == Escape::kNone;
@@ -854,9 +862,9 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     last_step = o.displacement;
     ++result.steps;
     if (result.steps >= max_steps) {
-      return finish(MotionStatus::kStepBudget,
-                    StrCat("step budget of ", max_steps, " steps used; the goal is ",
-                           MaxGoalDistance(m, task, state.X_WA), " m away"));
+      return finish_at_last_check(MotionStatus::kStepBudget,
+                                  StrCat("step budget of ", max_steps, " steps used; the goal is ",
+                                         MaxGoalDistance(m, task, start_of_step.X_WA), " m away"));
     }
 
     if (escape != Escape::kNone) {
@@ -880,7 +888,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     // (the CF does not let them meet): it only needs CF_j's ECs.
     const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end);
     if (relaxation && escape == Escape::kNone && RequiredEcsPresent(ws, *relaxation)) {
-      return finish(MotionStatus::kSuccess, "");
+      return finish_at_last_check(MotionStatus::kSuccess, "");
     }
     // A local minimum: A stopped short of its goal.
     if (task.escapes && result.escapes < P.max_escape_attempts) {
@@ -891,12 +899,14 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
       continue;
     }
     if (o.limit_spring_active) {
-      return finish(MotionStatus::kJointLimit, StalledAtJointLimit(m, state, result.escapes));
+      return finish_at_last_check(MotionStatus::kJointLimit,
+                                  StalledAtJointLimit(m, start_of_step, result.escapes));
     }
-    return finish(MotionStatus::kLocalMinimum,
-                  StrCat("A stopped ", MaxGoalDistance(m, task, state.X_WA),
-                         " m short of its goal (moved ", moved, " m in ", P.stall_window_steps,
-                         " steps) after ", result.escapes, " escape attempts"));
+    return finish_at_last_check(
+        MotionStatus::kLocalMinimum,
+        StrCat("A stopped ", MaxGoalDistance(m, task, start_of_step.X_WA),
+               " m short of its goal (moved ", moved, " m in ", P.stall_window_steps,
+               " steps) after ", result.escapes, " escape attempts"));
   }
 }
 

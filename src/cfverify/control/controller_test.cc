@@ -101,10 +101,45 @@ TEST_F(FreeCubeOnTable, StepBudgetIsReported) {
   state.X_WA = start;
   ControllerWorkspace ws(model_);
   std::mt19937_64 rng(1);
-  const MotionResult r = RunMotion(model_, ws, task, state, rng);
+  std::vector<TrajectoryPoint> trajectory;
+  const MotionResult r = RunMotion(model_, ws, task, state, rng, &trajectory);
   EXPECT_EQ(r.status, MotionStatus::kStepBudget);
   EXPECT_EQ(r.steps, 50);
   EXPECT_THAT(r.message, ::testing::HasSubstr("step budget of 50 steps"));
+  // The motion ends at the last state it checked (the last one recorded), where final_cf
+  // was measured; not at the unchecked state its last step moved A to.
+  ASSERT_FALSE(trajectory.empty());
+  EXPECT_TRUE(state.X_WA.isApprox(trajectory.back().X_WA, 1e-15));
+  EXPECT_GT(PoseDistance(model_, start, state.X_WA), 10 * model_.max_step());
+  EXPECT_EQ(r.final_cf, trajectory.back().cf);
+  const contact::ContactResult at_end = contact::DetectContacts(
+      model_.a(), model_.b(), state.X_WA, Pose::Identity(), {model_.params().contact_tolerance});
+  EXPECT_EQ(at_end.cf, r.final_cf);
+}
+
+// A motion that comes to rest ends at a checked state too: the cube pressed into a table
+// corner by a goal beyond it stops, and its CF is the one detected where it stopped.
+TEST_F(FreeCubeOnTable, ARestingMotionEndsWhereItsContactsWereMeasured) {
+  const Pose start = At({0.0, 0.0, 0.1});
+  ContactFormation cf;
+  GoalEcPoints(model_, start, &cf);
+  MotionTask task;
+  task.constraining = cf;
+  task.goal_points = PoseGoalPoints(model_, At({0.0, 0.0, 0.1 - 0.05}));  // inside the table
+  task.escapes = false;
+  MotionState state;
+  state.X_WA = start;
+  ControllerWorkspace ws(model_);
+  std::mt19937_64 rng(1);
+  std::vector<TrajectoryPoint> trajectory;
+  const MotionResult r = RunMotion(model_, ws, task, state, rng, &trajectory);
+  ASSERT_EQ(r.status, MotionStatus::kLocalMinimum) << r.message;
+  EXPECT_TRUE(state.X_WA.isApprox(trajectory.back().X_WA, 1e-15));
+  const contact::ContactResult at_end = contact::DetectContacts(
+      model_.a(), model_.b(), state.X_WA, Pose::Identity(), {model_.params().contact_tolerance});
+  EXPECT_FALSE(at_end.penetrating);
+  EXPECT_EQ(at_end.cf, r.final_cf);
+  EXPECT_EQ(r.final_cf, cf);
 }
 
 TEST_F(FreeCubeOnTable, RejectsTasksThatDoNotFit) {

@@ -48,12 +48,13 @@ std::unique_ptr<ControllerModel> GenerationModel(const ControllerModel& m) {
 // The model seeds are settled with: the same, but with steps up to half the tolerance instead of
 // the default quarter (A still cannot cross a contact unseen within one step) and the damping
 // and mass re-derived for them, so that A moves twice as far per step while it is
-// pressed into B. Only the seed's end state matters, not the path.
+// pressed into B. Only the seed's end state matters, not the path. Adaptive steps, when the
+// caller's parameters have them, apply as in any free motion: A slides along B in long steps
+// while nothing else is near.
 std::unique_ptr<ControllerModel> SettleModel(const ControllerModel& m) {
   ControllerParams p = m.params();
   p.max_step_fraction = std::max(p.max_step_fraction, 0.5);
   p.linear_damping = p.angular_damping = p.mass = 0.0;  // 0: scaled to the new largest step
-  p.adaptive_steps = false;  // the resting tests count steps of the fixed length
   return std::make_unique<ControllerModel>(m.WithParams(p));
 }
 
@@ -157,6 +158,9 @@ SettleResult Settle(const ControllerModel& m, ControllerWorkspace& ws, Pose X_BA
     out.X_BA = state.X_WA;
     return out;
   };
+  constexpr int kChatterRestarts = 20;
+  ContactFormation cf_before_last;
+  int chatter = 0;
   for (int restart = 0; restart < kSettleSteps && out.steps < kSettleSteps; ++restart) {
     control::MotionTask task;
     task.max_steps = std::min(window, kSettleSteps - out.steps);
@@ -170,7 +174,14 @@ SettleResult Settle(const ControllerModel& m, ControllerWorkspace& ws, Pose X_BA
     const Pose start = state.X_WA;
     const control::MotionResult r = control::RunMotion(m, ws, task, state, rng);
     out.steps += r.steps;
+    // Chatter: a contact made and lost again and again (a vertex at the rim of a face it
+    // slides along) alternates between two CFs; after kChatterRestarts such restarts A rests
+    // in the one with the contact, where the last restart that made it stopped.
+    const bool flip = r.final_cf == cf_before_last && !(r.final_cf == cf);
+    chatter = flip ? chatter + 1 : 0;
+    cf_before_last = cf;
     cf = r.final_cf;
+    if (chatter >= kChatterRestarts && r.status == MotionStatus::kUnwantedContact) return rest(cf);
     switch (r.status) {
       case MotionStatus::kLocalMinimum:
         if (cf.empty()) {

@@ -334,5 +334,29 @@ TEST(Generation, PegInHole) {
   EXPECT_EQ(GraphToJson(GenerateGraph(p.m, o1)), GraphToJson(g));
 }
 
+// ---- Real parts: the AGH 8-gon peg around its block, automatic seeds ----
+
+// Seeds pressed into a block with a hole slide along its faces, fall into the hole, and
+// chatter where a vertex rides on the rim of a face; with adaptive steps (as every scenario
+// runs) they slide in long steps. Whatever way a seed ends, the node it gives is a CF its
+// configuration gives, without penetration: the graph is consistent and valid.
+TEST(Generation, AghPegAroundItsBlockWithAutoSeeds) {
+  control::ControllerParams p;
+  p.adaptive_steps = true;
+  const ControllerModel m(ct::FilePart("parts/agh_peg_hole/8gon_peg.stl", 0.001),
+                          ct::FilePart("parts/agh_peg_hole/8gon_box_t5mm.stl", 0.001),
+                          Pose::Identity(), p);
+  GenerationOptions o;
+  o.auto_seeds = 12;
+  o.threads = 2;
+  GenerationStats stats;
+  const ContactStateGraph g = GenerateGraph(m, o, &stats);
+  PrintSummary("AGH 8-gon peg around its block, 12 auto seeds", g, stats);
+  ExpectConsistent(m, g);
+  EXPECT_NO_THROW(ValidateGraph(g, m.a(), m.b(), {m.params().contact_tolerance}));
+  EXPECT_GE(stats.seeds_settled, 9);
+  EXPECT_GT(g.nodes.size(), static_cast<size_t>(stats.seeds_settled) / 2);
+}
+
 }  // namespace
 }  // namespace cfverify::graph

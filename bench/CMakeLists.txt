@@ -29,3 +29,8 @@ target_link_libraries(bench_graph PRIVATE cfverify::data_dir)
 add_executable(bench_plan bench_plan.cc)
 target_link_libraries(bench_plan PRIVATE cfverify::plan cfverify::verify benchmark::benchmark)
 target_link_libraries(bench_plan PRIVATE cfverify::data_dir)
+
+add_executable(bench_scale bench_scale.cc)
+target_link_libraries(bench_scale PRIVATE cfverify::verify cfverify::scenario cfverify::generation
+                                          benchmark::benchmark)
+target_link_libraries(bench_scale PRIVATE cfverify::data_dir)

@@ -28,6 +28,7 @@
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
 #include "cfverify/control/controller.h"
+#include "cfverify/control/params.h"
 #include "cfverify/graph/contact_state_graph.h"
 #include "cfverify/io/atomic_file.h"
 #include "cfverify/scenario/scenario.h"
@@ -178,8 +179,13 @@ void RegisterVerify(CLI::App& app, CliContext& ctx) {
     const fs::path out = args->out;
     const OutputFolderLock lock(out);
     const fs::path journal = out / verify::kCheckpointFileName;
-    const std::string fingerprint =
-        verify::InputFingerprint(InputBytes(l.scenario), l.graph, options);
+    // The input files, and the controller parameters as resolved (defaults included), so that
+    // a journal written under other defaults is not reused.
+    std::string inputs = InputBytes(l.scenario);
+    for (const auto* m : {l.models.held.get(), l.models.free.get()}) {
+      if (m) inputs += control::ParamsToJson(m->params()).dump();
+    }
+    const std::string fingerprint = verify::InputFingerprint(inputs, l.graph, options);
     verify::CheckpointContents restored;
     std::unique_ptr<verify::CheckpointWriter> writer;
     if (args->resume && fs::exists(journal)) {

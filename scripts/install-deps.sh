@@ -27,6 +27,8 @@ packages=(
   clang libclang-rt-14-dev
   # the viewer's browser test (viewer/test/browser_test.mjs): headless Chromium and its driver
   chromium chromium-driver
+  # the Python module (python/): pybind11, NumPy, and pytest for its tests
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
 # The viewer page (viewer/) is built with Node.js and npm. A Node.js that is already installed
 # (Debian's, or one that bundles npm) is kept; Debian's own npm conflicts with the latter.

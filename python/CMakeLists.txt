@@ -15,7 +15,9 @@ set_target_properties(cfverify_python PROPERTIES OUTPUT_NAME _cfverify
 target_link_libraries(cfverify_python PRIVATE cfverify::plan cfverify::verify cfverify::scenario
                                               cfverify::generation cfverify::robot
                                               cfverify::contact)
-configure_file(cfverify/__init__.py ${package_dir}/__init__.py COPYONLY)
+foreach(file __init__.py sweep.py)
+  configure_file(cfverify/${file} ${package_dir}/${file} COPYONLY)
+endforeach()
 
 if(CFVERIFY_BUILD_TESTS)
   add_test(NAME python_test

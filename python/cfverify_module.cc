@@ -227,6 +227,7 @@ class Scenario {
   }
 
   const std::filesystem::path& File() const { return spec_.file; }
+  bool HasPlan() const { return spec_.plan.has_value(); }
   Matrix4 PartBPose() const { return ToMatrix(spec_.X_base_B); }
   void SetPartBPose(const Matrix4& X) {
     Change([&] { spec_.X_base_B = ToPose(X, "part_b_pose"); });
@@ -247,6 +248,20 @@ class Scenario {
     const Pose P = ToPose(X, "obstacle pose");
     const size_t i = ObstacleIndex(name);
     Change([&] { spec_.obstacles[i].X_base_O = P; });
+  }
+  bool ObstacleMovesWithB(const std::string& name) const {
+    return spec_.obstacles[ObstacleIndex(name)].moves_with_b;
+  }
+  // B at X_base_B, and every obstacle that carries it (moves_with_b) moved rigidly with it.
+  void PlaceB(const Matrix4& X) {
+    const Pose X_new = ToPose(X, "X_base_B");
+    Change([&] {
+      const Pose move = X_new * spec_.X_base_B.inverse();
+      for (auto& o : spec_.obstacles) {
+        if (o.moves_with_b) o.X_base_O = move * o.X_base_O;
+      }
+      spec_.X_base_B = X_new;
+    });
   }
   void RemoveObstacle(const std::string& name) {
     const size_t i = ObstacleIndex(name);
@@ -444,7 +459,16 @@ PYBIND11_MODULE(_cfverify, m) {
       .def("chain", &Result::Chain, py::arg("node_id"),
            "The joint motion (N, n) of the verified chain from the start to the node, or None "
            "when the node is not reachable.")
-      .def_property_readonly("seconds", [](const Result& r) { return r.result.seconds; });
+      .def_property_readonly("seconds", [](const Result& r) { return r.result.seconds; })
+      .def(
+          "write",
+          [](const Result& r, const std::filesystem::path& out_dir) {
+            return verify::WriteResultDirectory(out_dir, r.graph->graph, r.result);
+          },
+          py::arg("out_dir"),
+          "Writes the result directory as `cfverify verify -o` does (result.json, graph.dot, "
+          "graph.svg, arcs/*.csv; no viewer), atomically; returns the warnings.",
+          py::call_guard<py::gil_scoped_release>());
 
   py::class_<PlanResult>(m, "Plan", "An assembly plan (docs/plan.md).")
       .def_property_readonly("t", &PlanResult::Times, "Row times (N,), seconds.")
@@ -459,6 +483,9 @@ PYBIND11_MODULE(_cfverify, m) {
           "Joint accelerations (N, n).")
       .def_property_readonly("joint_names", [](const PlanResult& p) { return p.plan.joint_names; })
       .def_property_readonly("duration", [](const PlanResult& p) { return p.plan.duration; })
+      .def_property_readonly(
+          "cost", [](const PlanResult& p) { return p.plan.chain.cost; },
+          "The chain's cost: joint travel (rad) plus 0.001 per controller step (docs/plan.md).")
       .def(
           "to_json", [](const PlanResult& p) { return ToPython(p.json); },
           "plan.json's document (cfverify.plan/1) as a dict.");
@@ -470,6 +497,8 @@ PYBIND11_MODULE(_cfverify, m) {
       .def_static("from_yaml", &Scenario::FromYaml, py::arg("text"), py::arg("file"),
                   "Parses scenario text; `file` names it and anchors its relative paths.")
       .def_property_readonly("file", &Scenario::File)
+      .def_property_readonly("has_plan", &Scenario::HasPlan,
+                             "Whether the scenario has a 'plan' section (a goal to plan to).")
       .def_property("part_b_pose", &Scenario::PartBPose, &Scenario::SetPartBPose,
                     "X_base_B (4 x 4): part B in the robot's base frame.")
       .def_property("grasp", &Scenario::Grasp, &Scenario::SetGrasp, "X_tip_A (4 x 4).")
@@ -477,6 +506,11 @@ PYBIND11_MODULE(_cfverify, m) {
       .def("obstacle_pose", &Scenario::ObstaclePose, py::arg("name"))
       .def("set_obstacle_pose", &Scenario::SetObstaclePose, py::arg("name"), py::arg("X_base_O"))
       .def("remove_obstacle", &Scenario::RemoveObstacle, py::arg("name"))
+      .def("obstacle_moves_with_b", &Scenario::ObstacleMovesWithB, py::arg("name"),
+           "Whether the obstacle carries B (its scenario key moves_with_b).")
+      .def("place_b", &Scenario::PlaceB, py::arg("X_base_B"),
+           "Moves B to X_base_B (4 x 4), and with it, rigidly, every obstacle whose "
+           "moves_with_b is true (the table under the block).")
       .def_property_readonly("robot", &Scenario::GetRobot)
       .def("contacts", &Scenario::Contacts, py::arg("X_BA"), py::arg("tolerance") = py::none(),
            "The contacts of A at X_BA (4 x 4, in B's frame) as `cfverify contacts --json` "

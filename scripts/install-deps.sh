@@ -29,6 +29,8 @@ packages=(
   chromium chromium-driver
   # the Python module (python/): pybind11, NumPy, and pytest for its tests
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
+  # placement sweeps (python -m cfverify.sweep): Dask distributed, and matplotlib for the map
+  python3-distributed python3-matplotlib
 )
 # The viewer page (viewer/) is built with Node.js and npm. A Node.js that is already installed
 # (Debian's, or one that bundles npm) is kept; Debian's own npm conflicts with the latter.

@@ -18,6 +18,7 @@ obstacles:
   - name: table                    # under the block (its top at the block's bottom, z = 0.525)
     box: [0.8, 0.8, 0.05]
     pose: {position: [0.1, 0.8, 0.5], quaternion_wxyz: [1, 0, 0, 0]}
+    moves_with_b: true             # a placement sweep moves the table with the block
 graph:
   generate:
     seeds:

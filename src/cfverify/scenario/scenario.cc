@@ -379,7 +379,7 @@ std::vector<ObstacleSpec> ReadObstacles(const Reader& r, const Value& v) {
   std::vector<ObstacleSpec> obstacles;
   std::vector<int> name_lines;
   for (const Value& item : r.ReadList(v, "obstacles")) {
-    const Map map = r.ReadMap(item, {"name", "mesh", "scale", "box", "pose"});
+    const Map map = r.ReadMap(item, {"name", "mesh", "scale", "box", "pose", "moves_with_b"});
     const Value& name = r.Require(map, "name");
     ObstacleSpec o;
     o.name = r.String(name);
@@ -395,6 +395,7 @@ std::vector<ObstacleSpec> ReadObstacles(const Reader& r, const Value& v) {
     }
     o.shape = r.ReadShape(map);
     if (const Value* pose = map.Find("pose")) o.X_base_O = r.ReadPose(*pose);
+    if (const Value* moves = map.Find("moves_with_b")) o.moves_with_b = r.Bool(*moves);
     obstacles.push_back(std::move(o));
     name_lines.push_back(name.line);
   }

@@ -59,6 +59,9 @@ struct ObstacleSpec {
   std::string name;  // unique, not "A" or "B", not a link name (checked when the robot loads)
   ShapeSpec shape;
   Pose X_base_O = Pose::Identity();
+  // It carries B (a table under the block): a placement study that moves B moves it too,
+  // rigidly with B. Verification itself does not use it.
+  bool moves_with_b = false;
   std::string where;  // "FILE:LINE" of its name, for messages
 };
 

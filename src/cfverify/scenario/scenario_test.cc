@@ -379,6 +379,19 @@ TEST(ScenarioErrors, ObstacleNames) {
                              "(first at line 8)"));
 }
 
+// moves_with_b: false unless given; a bool, named at its key otherwise.
+TEST(Scenario, ObstacleMovesWithB) {
+  const Scenario s = Parse(kMinimal +
+                           "obstacles:\n  - {name: table, box: [1, 1, 1], "
+                           "moves_with_b: true}\n  - {name: wall, box: [1, 1, 1]}\n");
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  EXPECT_TRUE(s.obstacles[0].moves_with_b);
+  EXPECT_FALSE(s.obstacles[1].moves_with_b);
+  EXPECT_CFV_ERROR(Parse(kMinimal + "obstacles:\n  - {name: t, box: [1, 1, 1], moves_with_b: 3}\n"),
+                   ErrorCode::kInvalidScenario,
+                   HasSubstr("inline.yaml:8: obstacles[0].moves_with_b: expected"));
+}
+
 TEST(ScenarioErrors, ControllerKeys) {
   EXPECT_CFV_ERROR(
       Parse(kMinimal + "controller:\n  contact_tol: 1e-5\n"), ErrorCode::kInvalidScenario,

@@ -9,7 +9,8 @@ target_include_directories(cfverify_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DI
                                                          ${urdfdom_INCLUDE_DIRS})
 
 cfverify_add_test(cfverify_robot_test
-  SOURCES robot_model_test.cc kinematics_test.cc ik_test.cc collision_test.cc
+  SOURCES robot_model_test.cc kinematics_test.cc ik_test.cc ik_ur_test.cc ik_redundant_test.cc
+          dh_fk_test.cc collision_test.cc
   DEPS cfverify::robot)
 
 # Proves that FK + Jacobian allocate nothing, by counting every malloc of the process (its own

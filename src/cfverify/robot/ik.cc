@@ -1,13 +1,16 @@
-// Inverse kinematics: the closed form for 6R chains with parallel axes 2-3 and a spherical wrist
-// (detected from the chain's geometry), and KDL's LMA as the numerical fallback.
+// Inverse kinematics: closed forms for two 6R families detected from the chain's geometry
+// (parallel axes 2-3 with a spherical wrist; parallel axes 2-3-4, the UR family), the sampled set
+// of a 7-joint chain, and KDL's LMA as the numerical fallback.
 //
-// Closed-form derivation (product of exponentials, everything at q = 0 in the base frame):
+// Both closed forms use the product of exponentials, everything at q = 0 in the base frame:
 //   X(q) = T1(q1) T2(q2) ... T6(q6) X(0),  Ti(t) p = r_i + Rot(w_i, t) (p - r_i),
 // with w_i the unit axis of joint i (its URDF sign included) and r_i a point on it. Joint zero
 // offsets and axis signs are thereby part of the measured w_i, r_i, X(0); nothing is assumed
 // about DH parameters.
-//  1. Wrist centre. Axes 4, 5, 6 meet in W0, so T4 T5 T6 fix W0 and the goal's wrist centre is
-//     W = X_goal * p_tip_W (p_tip_W: W0 in the tip frame at q = 0). W = T1(q1) T2 T3 W0.
+//
+// A. Spherical wrist (axes 2, 3 parallel; axes 4, 5, 6 meet in W0).
+//  1. Wrist centre. T4 T5 T6 fix W0, so the goal's wrist centre is W = X_goal * p_tip_W
+//     (p_tip_W: W0 in the tip frame at q = 0) and W = T1(q1) T2 T3 W0.
 //  2. q1. T2 and T3 rotate about lines parallel to u = w_2, so they keep u . p. Hence
 //     u . T1(q1)^-1 W = u . W0, i.e. A cos q1 + B sin q1 = C with
 //       A = (u - (w1.u) w1) . d,  B = (w1 x u) . d,  C = u.W0 - u.r1 - (w1.u)(w1.d),  d = W - r1:
@@ -25,17 +28,45 @@
 // Singular sets, where the solution set is not finite: W on axis 1 (A = B = 0), the two
 // shoulder roots merging (|C| = hypot(A, B)), the arm stretched or folded (elbow roots merge),
 // axis 6 aligned with axis 4 (t parallel to w4). There the answer is an empty list (kSingular).
+//
+// B. Parallel middle axes (axes 2, 3, 4 parallel to u, axis 1 and axis 5 not parallel to u,
+//    axes 5 and 6 meet in a point W0 and are not parallel: UR3/5/10/16 and e-series).
+//  1. q1. T6 fixes W0 (on axis 6) and T5 fixes it too (on axis 5), so
+//     T2 T3 T4 W0 = T1(q1)^-1 W with W = X_goal * p_tip_W, and T2, T3, T4 keep u . p: the same
+//     equation as A.2, u . T1(q1)^-1 W = u . W0, two roots (shoulder left / right). For a UR
+//     this is the familiar "wrist-2 point at distance d4 from the plane through axis 1".
+//  2. q5. With R_G1 = R1^T R_goal R(0)^T = R2 R3 R4 R5 R6 and R2 R3 R4 a rotation about u
+//     (R_i = Rot(w_i, q_i), w_i = +-u), the u-component of R_G1 w6 = R2 R3 R4 R5 w6 is that of
+//     R5 w6: u . Rot(w5, q5) w6 = u . t1 (t1 = R_G1 w6), i.e.
+//       A5 cos q5 + B5 sin q5 = u.t1 - K5,  A5 = u.w6 - (w5.w6)(w5.u),  B5 = u.(w5 x w6),
+//       K5 = (w5.w6)(w5.u):  two roots (wrist up / down). They merge when axis 6 is parallel to
+//     u, i.e. to axis 4 (UR: q5 = 0, the wrist singularity: only q4 + q6 is determined).
+//  3. q6. u^T R_G1 = u^T R5 R6 (u^T R2 R3 R4 = u^T), so Rot(w6, q6) m = R5^T u with
+//     m = R_G1^T u: the angle about w6 from m to R5^T u (both have the same component along w6
+//     by step 2, so the problem is well posed whenever R5^T u is not along w6).
+//  4. q2, q3, q4. G = T2 T3 T4 = T1^-1 X_goal X(0)^-1 T6^-1 T5^-1 is now known. T4 fixes r4,
+//     so T2 T3 r4 = G r4: the planar two-link problem of A.3 and A.4 with W1 = G r4 and
+//     v = P(r4 - r3) (elbow up / down); then q4 is the angle about w4 taking n4 (any unit
+//     vector normal to u) to R3^T R2^T R_G n4, R_G the rotation of G.
+//  So up to 2 (shoulder) x 2 (wrist) x 2 (elbow) = 8 branches. Singular sets: W0 on axis 1
+//  or the shoulder roots merging (step 1), axis 6 parallel to axis 4 (step 2), the arm stretched
+//  or folded (step 4), axis 4 on axis 2 (q2 undetermined).
+//
+// C. 7 joints (sampled redundancy): see SolveSampledRedundancy.
 
 #include "cfverify/robot/ik.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
@@ -62,6 +93,20 @@ std::string_view IkStatusName(IkStatus status) {
       return "not_found";
   }
   return "not_found";
+}
+
+std::string_view IkMethodName(IkMethod method) {
+  switch (method) {
+    case IkMethod::kAuto:
+      return "auto";
+    case IkMethod::kClosedForm:
+      return "closed_form";
+    case IkMethod::kNumerical:
+      return "numerical";
+    case IkMethod::kSampledRedundancy:
+      return "sampled_redundancy";
+  }
+  return "auto";
 }
 
 namespace {
@@ -134,24 +179,9 @@ Pose AxesAtZero(const RobotModelData& data, ClosedFormGeometry* g, double* lengt
   return ToPose(T);
 }
 
-}  // namespace
-
-bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* g, ClosedFormIkInfo* info,
-                      std::string* reason) {
-  const int n = static_cast<int>(data.joints.size());
-  if (n != 6) {
-    *reason = StrCat("the closed form needs 6 revolute joints; the chain has ", n, " joints");
-    return false;
-  }
-  for (const JointInfo& j : data.joints) {
-    if (j.type == JointType::kPrismatic) {
-      *reason =
-          StrCat("the closed form needs 6 revolute joints; joint '", j.name, "' is prismatic");
-      return false;
-    }
-  }
-  double length = 0.0;
-  const Pose X0 = AxesAtZero(data, g, &length);
+// Family A (spherical wrist) on the axes measured by AxesAtZero.
+bool DetectSphericalWrist(const Pose& X0, double length, ClosedFormGeometry* g,
+                          ClosedFormIkInfo* info, std::string* reason) {
   const double tol = kDetectRelTolerance * std::max(length, 1e-3);
   const double angle_tol = kDetectRelTolerance;
   const auto& w = g->w;
@@ -196,6 +226,8 @@ bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* g, ClosedF
                      " m, axis 3 to the wrist centre ", g->v.norm(), " m");
     return false;
   }
+  g->family = ClosedFormFamily::kSphericalWrist;
+  info->family = ClosedFormFamily::kSphericalWrist;
   g->r[3] = g->r[4] = g->r[5] = W0;
   g->W0 = W0;
   g->p_tip_W = X0.inverse() * W0;
@@ -219,6 +251,154 @@ bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* g, ClosedF
                 ? "closed form: ortho-parallel arm with a spherical wrist"
                 : "closed form: parallel axes 2-3 (axis 1 oblique) with a spherical wrist";
   return true;
+}
+
+// Family B (parallel middle axes 2, 3, 4) on the axes measured by AxesAtZero; `g` may hold
+// family A's partial results, everything it needs is set here.
+bool DetectParallelMiddleAxes(const Pose& X0, double length, ClosedFormGeometry* g,
+                              ClosedFormIkInfo* info, std::string* reason) {
+  const double tol = kDetectRelTolerance * std::max(length, 1e-3);
+  const double angle_tol = kDetectRelTolerance;
+  const auto& w = g->w;
+  const Vector3d u = w[1];
+  if (w[1].cross(w[2]).norm() > angle_tol || w[1].cross(w[3]).norm() > angle_tol) {
+    *reason = StrCat("axes 2, 3, 4 are not parallel (angles ",
+                     std::asin(std::min(1.0, w[1].cross(w[2]).norm())), " and ",
+                     std::asin(std::min(1.0, w[1].cross(w[3]).norm())), " rad)");
+    return false;
+  }
+  if (w[0].cross(u).norm() < 1e-6) {
+    *reason = "axis 1 is parallel to axes 2, 3, 4 (a planar arm)";
+    return false;
+  }
+  if (w[4].cross(u).norm() < 1e-6) {
+    *reason = "axis 5 is parallel to axes 2, 3, 4";
+    return false;
+  }
+  if (w[4].cross(w[5]).norm() < 1e-6) {
+    *reason = "axes 5 and 6 are parallel";
+    return false;
+  }
+  Vector3d c5, c6;
+  ClosestPoints(g->r[4], w[4], g->r[5], w[5], &c5, &c6);
+  if ((c5 - c6).norm() > tol) {
+    *reason = StrCat("axes 5 and 6 do not meet (they are ", (c5 - c6).norm(), " m apart)");
+    return false;
+  }
+  const Vector3d W0 = 0.5 * (c5 + c6);
+  auto P = [&u](const Vector3d& x) -> Vector3d { return x - u.dot(x) * u; };
+  g->a = P(g->r[2] - g->r[1]);
+  g->v = P(g->r[3] - g->r[2]);
+  if (g->a.norm() < tol || g->v.norm() < tol) {
+    *reason = StrCat("degenerate arm: axis 2 to axis 3 is ", g->a.norm(), " m, axis 3 to axis 4 ",
+                     g->v.norm(), " m");
+    return false;
+  }
+  g->family = ClosedFormFamily::kParallelMiddleAxes;
+  g->r[4] = g->r[5] = W0;
+  g->W0 = W0;
+  g->p_tip_W = X0.inverse() * W0;
+  g->R0 = X0.linear();
+  g->X0_inverse = X0.inverse();
+  g->c = u.dot(W0);
+  g->scale = g->a.norm() + g->v.norm();
+  const Vector3d trial6 = std::abs(w[5].x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  g->n6 = (trial6 - w[5].dot(trial6) * w[5]).normalized();
+  g->n4 = g->a.normalized();
+  const double k56 = w[4].dot(w[5]);
+  g->A5 = u.dot(w[5]) - k56 * w[4].dot(u);
+  g->B5 = u.dot(w[4].cross(w[5]));
+  g->K5 = k56 * w[4].dot(u);
+  if (std::hypot(g->A5, g->B5) < 1e-6) {
+    *reason = "axis 6 keeps its direction along axes 2, 3, 4 when joint 5 turns";
+    return false;
+  }
+
+  info->family = ClosedFormFamily::kParallelMiddleAxes;
+  info->shoulder_axes_perpendicular = std::abs(w[0].dot(u)) < angle_tol;
+  info->wrist_centre_base = W0;
+  Vector3d foot1, foot2;
+  ClosestPoints(g->r[0], w[0], g->r[1], w[1], &foot1, &foot2);
+  info->shoulder_offset = (foot1 - foot2).norm();
+  info->upper_arm = g->a.norm();
+  info->forearm = g->v.norm();
+  info->elbow_offset = std::abs((g->r[3] - g->r[1]).dot(u.cross(g->a).normalized()));
+  info->lateral_offset = u.dot(W0 - foot2);
+  info->wrist_offset = DistanceToLine(W0, g->r[3], w[3]);
+  *reason = StrCat("closed form: three parallel middle axes (2, 3, 4), axis 1 ",
+                   info->shoulder_axes_perpendicular ? "perpendicular" : "oblique",
+                   " to them, axes 5 and 6 meeting in a point (a UR-type offset wrist, not "
+                   "spherical)");
+  return true;
+}
+
+}  // namespace
+
+IkKind ClassifyIk(const RobotModelData& data, ClosedFormGeometry* g, ClosedFormIkInfo* info,
+                  RedundantIkInfo* redundant, std::string* reason) {
+  const int n = static_cast<int>(data.joints.size());
+  for (const JointInfo& j : data.joints) {
+    if (j.type == JointType::kPrismatic) {
+      *reason = StrCat("the closed form needs 6 revolute joints; joint '", j.name,
+                       "' is prismatic; numerical IK");
+      return IkKind::kNumerical;
+    }
+  }
+  if (n == 7) {
+    redundant->default_sampled_joint = 6;
+    // The shoulder dual (RedundantIkInfo::shoulder_dual), measured like the closed forms.
+    std::array<Vector3d, 7> w, r;
+    KDL::Frame T = KDL::Frame::Identity();
+    double length = 0.0;
+    for (unsigned k = 0, i = 0; k < data.chain.getNrOfSegments(); ++k) {
+      const KDL::Segment& segment = data.chain.getSegment(k);
+      if (segment.getJoint().getType() != KDL::Joint::Fixed) {
+        const KDL::Vector axis = T.M * segment.getJoint().JointAxis();
+        const KDL::Vector origin = T * segment.getJoint().JointOrigin();
+        w[i] = Vector3d(axis.x(), axis.y(), axis.z()).normalized();
+        r[i] = Vector3d(origin.x(), origin.y(), origin.z());
+        ++i;
+      }
+      const KDL::Frame step = segment.pose(0.0);
+      length += step.p.Norm();
+      T = T * step;
+    }
+    const double tol = kDetectRelTolerance * std::max(length, 1e-3);
+    redundant->shoulder_dual = std::abs(w[0].dot(w[1])) < kDetectRelTolerance &&
+                               w[0].cross(w[2]).norm() < kDetectRelTolerance &&
+                               DistanceToLine(r[1], r[0], w[0]) < tol &&
+                               DistanceToLine(r[2], r[0], w[0]) < tol;
+    *reason = StrCat(
+        "7 revolute joints: redundant (one joint more than a pose needs), so a reachable pose has "
+        "infinitely many solutions (curves in joint space) and no finite list holds them all; the "
+        "IK returns a sampled set, not complete: points along every such curve it finds, the "
+        "curves found with joint 7 (",
+        data.joints[6].name, ") fixed at values over its range",
+        redundant->shoulder_dual ? "; axes 1-3 form a spherical shoulder, so each solution has "
+                                   "a dual (q1 + pi, -q2, q3 + pi)"
+                                 : "");
+    return IkKind::kRedundant;
+  }
+  if (n != 6) {
+    *reason = StrCat("the closed form needs 6 revolute joints; the chain has ", n, " joints");
+    return IkKind::kNumerical;
+  }
+  double length = 0.0;
+  const Pose X0 = AxesAtZero(data, g, &length);
+  const std::array<Vector3d, 6> r_measured = g->r;
+  std::string why_not_spherical;
+  if (DetectSphericalWrist(X0, length, g, info, &why_not_spherical)) {
+    *reason = why_not_spherical;
+    return IkKind::kClosedForm;
+  }
+  g->r = r_measured;  // family A may have moved r[3..5]
+  std::string why_not_parallel;
+  if (DetectParallelMiddleAxes(X0, length, g, info, &why_not_parallel)) {
+    *reason = why_not_parallel;
+    return IkKind::kClosedForm;
+  }
+  *reason = StrCat(why_not_spherical, "; nor three parallel middle axes: ", why_not_parallel);
+  return IkKind::kNumerical;
 }
 
 }  // namespace internal
@@ -365,6 +545,106 @@ int ClosedFormBranches(const ClosedFormGeometry& g, const Pose& X_goal, double s
         // Rot(w6, q6) = (R4 R5)^T R_G maps n6 to R5^T R4^T nG.
         const Vector3d m = Rotate(w[4], q5.c, -q5.s, Rotate(w[3], q4.c, -q4.s, nG));
         if (!AngleBetween(w[5], g.n6, m, &q6)) {
+          *singular = true;
+          continue;
+        }
+        Vector6d q;
+        q << q1.value, q2.value, q3.value, q4.value, q5.value, q6.value;
+        (*out)[count++] = q;
+      }
+    }
+  }
+  return count;
+}
+
+// Up to 8 candidate joint vectors of the parallel-middle-axes closed form (family B, steps 1-4
+// at the top of this file). Sets *singular when some branch was dropped at a singularity. One
+// function for the same reason as ClosedFormBranches.
+int ParallelAxesBranches(const ClosedFormGeometry& g, const Pose& X_goal, double sing_tol,
+                         std::array<Vector6d, 8>* out, bool* singular) {
+  const auto& w = g.w;
+  const auto& r = g.r;
+  const Vector3d& u = w[1];
+  const double L = g.scale;
+  const Vector3d W = X_goal * g.p_tip_W;
+
+  // Step 1: q1, as in family A.
+  const Vector3d d = W - r[0];
+  const double k01 = w[0].dot(u);
+  const double A1 = (u - k01 * w[0]).dot(d);
+  const double B1 = w[0].cross(u).dot(d);
+  const double C1 = g.c - u.dot(r[0]) - k01 * w[0].dot(d);
+  const double R1 = std::hypot(A1, B1);
+  if (R1 < sing_tol * L) {
+    *singular = std::abs(C1) < sing_tol * L;  // on axis 1: any q1 would do
+    return 0;
+  }
+  if (std::abs(C1) > R1 * (1.0 + sing_tol)) return 0;  // out of reach
+  if (std::abs(C1) > R1 * (1.0 - sing_tol)) {
+    *singular = true;  // the two shoulder roots merge
+    return 0;
+  }
+  Angle q1s[2];
+  TwoRoots(A1, B1, C1, R1, q1s);
+
+  const double R5 = std::hypot(g.A5, g.B5);
+  const double aa = g.a.squaredNorm();
+  const double vv = g.v.squaredNorm();
+  const double A3 = 2.0 * g.a.dot(g.v);
+  const double B3 = 2.0 * g.a.dot(w[2].cross(g.v));
+  const double R3 = std::hypot(A3, B3);
+  const Eigen::Matrix3d RT_goal = X_goal.linear() * g.R0.transpose();  // R_goal R(0)^T
+  const Vector3d goal_w6 = RT_goal * w[5];
+  const Vector3d r4_r3 = r[3] - r[2];
+
+  int count = 0;
+  for (const Angle& q1 : q1s) {
+    // Step 2: q5 from u . Rot(w5, q5) w6 = u . t1, t1 = R_G1 w6.
+    const Vector3d t1 = Rotate(w[0], q1.c, -q1.s, goal_w6);
+    const double C5 = u.dot(t1) - g.K5;
+    if (std::abs(C5) > R5 * (1.0 + sing_tol)) continue;  // orientation out of reach
+    if (std::abs(C5) > R5 * (1.0 - sing_tol)) {
+      *singular = true;  // axis 6 parallel to axis 4: only a combination of q4, q6 is fixed
+      continue;
+    }
+    Angle q5s[2];
+    TwoRoots(g.A5, g.B5, C5, R5, q5s);
+    // m = R_G1^T u = R(0) R_goal^T R1 u.
+    const Vector3d m = RT_goal.transpose() * Rotate(w[0], q1.c, q1.s, u);
+    for (const Angle& q5 : q5s) {
+      // Step 3: q6, the angle about w6 taking m to R5^T u.
+      Angle q6;
+      if (!AngleBetween(w[5], m, Rotate(w[4], q5.c, -q5.s, u), &q6, sing_tol)) {
+        *singular = true;
+        continue;
+      }
+      // Step 4: G = T1^-1 X_goal X(0)^-1 T6^-1 T5^-1; Y = G r4, R_G n4.
+      const Vector3d x5 = r[4] + Rotate(w[4], q5.c, -q5.s, r[3] - r[4]);
+      const Vector3d x6 = r[5] + Rotate(w[5], q6.c, -q6.s, x5 - r[5]);
+      const Vector3d Z = X_goal * (g.X0_inverse * x6);
+      const Vector3d Y = r[0] + Rotate(w[0], q1.c, -q1.s, Z - r[0]);
+      const Vector3d n5 = Rotate(w[4], q5.c, -q5.s, g.n4);
+      const Vector3d n_goal = RT_goal * Rotate(w[5], q6.c, -q6.s, n5);
+      const Vector3d nG = Rotate(w[0], q1.c, -q1.s, n_goal);
+      Vector3d y = Y - r[1];
+      y -= u.dot(y) * u;
+      const double C3 = y.squaredNorm() - aa - vv;
+      if (std::abs(C3) > R3 * (1.0 + sing_tol)) continue;  // out of reach on this branch
+      if (std::abs(C3) > R3 * (1.0 - sing_tol)) {
+        *singular = true;  // stretched or folded
+        continue;
+      }
+      Angle q3s[2];
+      TwoRoots(A3, B3, C3, R3, q3s);
+      for (const Angle& q3 : q3s) {
+        const Vector3d p = r[2] + Rotate(w[2], q3.c, q3.s, r4_r3);
+        Angle q2, q4;
+        if (!AngleBetween(u, p - r[1], Y - r[1], &q2, sing_tol * L)) {
+          *singular = true;  // axis 4 on axis 2
+          continue;
+        }
+        const Vector3d n4 = Rotate(w[2], q3.c, -q3.s, Rotate(w[1], q2.c, -q2.s, nG));
+        if (!AngleBetween(w[3], g.n4, n4, &q4)) {
           *singular = true;
           continue;
         }
@@ -559,8 +839,12 @@ IkResult SolveClosedForm(const RobotModel& model, RobotWorkspace& ws, const Pose
   result.method = IkMethod::kClosedForm;
   std::array<Vector6d, 8> branches;
   bool singular = false;
-  const int count = ClosedFormBranches(model.data().closed_form, X_goal,
-                                       options.singularity_tolerance, &branches, &singular);
+  const ClosedFormGeometry& geometry = model.data().closed_form;
+  const int count = geometry.family == ClosedFormFamily::kSphericalWrist
+                        ? ClosedFormBranches(geometry, X_goal, options.singularity_tolerance,
+                                             &branches, &singular)
+                        : ParallelAxesBranches(geometry, X_goal, options.singularity_tolerance,
+                                               &branches, &singular);
   result.candidates = count;
   result.singular_branch = singular;
   if (singular && !options.keep_regular_branches_at_singularity) {
@@ -601,6 +885,7 @@ IkResult SolveClosedForm(const RobotModel& model, RobotWorkspace& ws, const Pose
   for (int v = 0; v < num_verified; ++v) {
     AppendWithinLimits(model, verified[v], options, &ws.impl().copy_values, &result.solutions);
   }
+  result.complete = !singular;  // dropped singular branches make the list partial
   if (!result.solutions.empty()) {
     result.status = IkStatus::kSolved;
   } else if (num_verified > 0) {
@@ -674,6 +959,218 @@ IkResult SolveNumerical(const RobotModel& model, RobotWorkspace& ws, const Pose&
   return result;
 }
 
+// Damped Newton steps on every joint but `locked` toward X_goal (exact pose error; damping
+// lambda^2 = |e|^2 / 2, so steps are Gauss-Newton near the goal and short far from it; no joint
+// moves more than 0.5 rad a step). Returns whether q meets the tolerances within `iterations`.
+bool SolveWithLockedJoint(const RobotModel& model, RobotWorkspace& ws, const Pose& X_goal,
+                          int locked, int iterations, const SquaredTolerances& tolerances,
+                          Eigen::VectorXd* q) {
+  RobotWorkspace::Impl& w = ws.impl();
+  const int n = model.num_joints();
+  Eigen::Matrix<double, 6, 6> J6;
+  for (int iteration = 0;; ++iteration) {
+    if (!q->allFinite()) return false;
+    const Pose X = ForwardKinematicsAndJacobian(model, ws, *q, Pose::Identity(), &w.J_scratch);
+    if (MeetsTolerances(X, X_goal, tolerances)) return true;
+    if (iteration >= iterations) return false;
+    Vector6d err;
+    err.head<3>() = X_goal.translation() - X.translation();
+    err.tail<3>() = RotationError(X.linear(), X_goal.linear());
+    for (int i = 0, c = 0; i < n; ++i) {
+      if (i != locked) J6.col(c++) = w.J_scratch.col(i);
+    }
+    Eigen::Matrix<double, 6, 6> H = J6.transpose() * J6;
+    H.diagonal().array() += 0.5 * err.squaredNorm() + 1e-18;
+    Vector6d step = H.ldlt().solve(J6.transpose() * err);
+    const double biggest = step.cwiseAbs().maxCoeff();
+    if (!(biggest <= 0.5)) step *= 0.5 / biggest;  // also catches NaN (then q is not finite)
+    for (int i = 0, c = 0; i < n; ++i) {
+      if (i != locked) (*q)[i] += step[c++];
+    }
+  }
+}
+
+// Minimum-norm Newton steps on all joints toward X_goal (the corrector of TraceSelfMotion):
+// dq = J^T (J J^T)^-1 e, which for a 7-joint chain moves q perpendicular to the self-motion.
+// Returns whether q meets the tolerances within `iterations`.
+bool CorrectOntoGoal(const RobotModel& model, RobotWorkspace& ws, const Pose& X_goal,
+                     int iterations, const SquaredTolerances& tolerances, Eigen::VectorXd* q) {
+  RobotWorkspace::Impl& w = ws.impl();
+  for (int iteration = 0;; ++iteration) {
+    if (!q->allFinite()) return false;
+    const Pose X = ForwardKinematicsAndJacobian(model, ws, *q, Pose::Identity(), &w.J_scratch);
+    if (MeetsTolerances(X, X_goal, tolerances)) return true;
+    if (iteration >= iterations) return false;
+    Vector6d err;
+    err.head<3>() = X_goal.translation() - X.translation();
+    err.tail<3>() = RotationError(X.linear(), X_goal.linear());
+    Eigen::Matrix<double, 6, 6> JJt = w.J_scratch * w.J_scratch.transpose();
+    JJt.diagonal().array() += 1e-12;
+    *q += w.J_scratch.transpose() * JJt.ldlt().solve(err);
+  }
+}
+
+// Family C: a 7-joint chain. The solutions of a pose form closed curves in joint space (the
+// self-motion manifold: one-dimensional where the 6 x 7 Jacobian has full rank). The set
+// returned is points along every curve found, at most redundancy_max_gap apart in every joint:
+//  1. Discovery: the joint `j` is fixed at N values evenly spaced over its range and the other
+//     six joints solved from `redundancy_restarts` random seeds each (SolveWithLockedJoint),
+//     plus the shoulder dual of every solution when the chain has one.
+//  2. Tracing: a solution that is not within max_gap of a point already traced starts a new
+//     curve, followed in both directions by pseudo-arclength continuation: the tangent is the
+//     Jacobian's null vector (oriented like the previous one), the predictor a step along it of
+//     max_gap in the fastest joint, the corrector CorrectOntoGoal; a step that fails is halved
+//     (redundancy_max_halvings times) before the direction is given up. A curve ends when it
+//     comes back to its start (closed) or after redundancy_max_trace_steps steps. Folds in q_j,
+//     where a curve turns back in that joint, are passed like any other point, which sampling
+//     q_j alone cannot do.
+// Every point meets the pose tolerances (the corrector stops only on the tolerance test:
+// FK-verified by construction) and is reported only if within the limits (2 pi copies as for
+// the closed form); curves are traced outside the limits too, since they may come back. The
+// set is finite and not complete: between two of its points lie infinitely many solutions, and
+// a curve that no discovery seed lands on is missed.
+IkResult SolveSampledRedundancy(const RobotModel& model, RobotWorkspace& ws, const Pose& X_goal,
+                                std::mt19937_64& rng, const IkOptions& options) {
+  const int n = model.num_joints();
+  const std::vector<JointInfo>& joints = model.joints();
+  bool all_revolute = true;
+  for (const JointInfo& joint : joints) all_revolute &= joint.type != JointType::kPrismatic;
+  if (n != 7 || !all_revolute) {
+    throw Error(ErrorCode::kInvalidArgument,
+                StrCat("sampled-redundancy IK needs 7 revolute joints; robot '", model.name(),
+                       "' has ", n, " joints", all_revolute ? "" : ", some prismatic"));
+  }
+  const int j = options.redundancy_joint < 0 ? model.redundant_info().default_sampled_joint
+                                             : options.redundancy_joint;
+  if (j >= n || options.redundancy_samples < 2 || options.redundancy_restarts < 0 ||
+      options.redundancy_restart_iterations < 0 || options.redundancy_max_halvings < 0 ||
+      options.redundancy_max_trace_steps < 0 || !(options.redundancy_max_gap > 0)) {
+    throw Error(ErrorCode::kInvalidArgument,
+                StrCat("IkOptions: expected redundancy_joint < ", n,
+                       ", redundancy_samples >= 2, redundancy_max_gap > 0 and counts >= 0, got "
+                       "joint ",
+                       j, ", ", options.redundancy_samples, " samples"));
+  }
+  const int N = options.redundancy_samples;
+  const double gap_max = options.redundancy_max_gap;
+  auto range = [&](int i) {
+    const double lo = model.lower_limits()[i], hi = model.upper_limits()[i];
+    if (!std::isfinite(lo) || !std::isfinite(hi)) return std::pair<double, double>{-kPi, kPi};
+    return std::pair<double, double>{lo, hi};
+  };
+  const auto [lo_j, hi_j] = range(j);
+  const bool periodic = joints[j].type == JointType::kContinuous;
+
+  IkResult result;
+  result.method = IkMethod::kSampledRedundancy;
+  result.sampled_joint = j;
+  result.redundancy_samples = N;
+  const SquaredTolerances tolerances(options);
+  RobotWorkspace::Impl& w = ws.impl();
+  std::vector<Eigen::VectorXd> points;  // every traced point (any joint range), wrapped
+  auto wrap = [&](Eigen::VectorXd* q) {
+    for (int i = 0; i < n; ++i) (*q)[i] = WrapAngle((*q)[i]);
+  };
+  auto gap = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    double g = 0.0;
+    for (int i = 0; i < n; ++i) g = std::max(g, std::abs(WrapAngle(a[i] - b[i])));
+    return g;
+  };
+  auto traced = [&](const Eigen::VectorXd& q) {
+    for (const Eigen::VectorXd& p : points) {
+      if (std::abs(WrapAngle(p[j] - q[j])) < gap_max && gap(p, q) < gap_max) return true;
+    }
+    return false;
+  };
+  // The unit null vector of the Jacobian at q (J_scratch must hold it).
+  auto tangent = [&]() -> Eigen::Matrix<double, 7, 1> {
+    const Eigen::Matrix<double, 6, 7> J = w.J_scratch;
+    Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>> svd(J, Eigen::ComputeFullV);
+    return svd.matrixV().col(6);
+  };
+  // Traces the curve through the solution q0 (see step 2), appending to `points`.
+  auto trace = [&](const Eigen::VectorXd& q0) {
+    points.push_back(q0);
+    Eigen::VectorXd q(n), next(n);
+    for (double direction : {1.0, -1.0}) {
+      q = q0;
+      Eigen::Matrix<double, 7, 1> t_prev = Eigen::Matrix<double, 7, 1>::Zero();
+      for (int step = 0; step < options.redundancy_max_trace_steps; ++step) {
+        ForwardKinematicsAndJacobian(model, ws, q, Pose::Identity(), &w.J_scratch);
+        Eigen::Matrix<double, 7, 1> t = tangent();
+        if (step == 0) {
+          // Orient the first tangent along +-(the largest component), by direction.
+          Eigen::Index big = 0;
+          t.cwiseAbs().maxCoeff(&big);
+          if (direction * t[big] < 0) t = -t;
+        } else if (t.dot(t_prev) < 0) {
+          t = -t;
+        }
+        double h = gap_max / t.cwiseAbs().maxCoeff();
+        bool moved = false;
+        for (int halving = 0; halving <= options.redundancy_max_halvings; ++halving, h *= 0.5) {
+          next = q + h * t;
+          ++result.candidates;
+          if (CorrectOntoGoal(model, ws, X_goal, options.refine_iterations + 4, tolerances,
+                              &next) &&
+              gap(next, q) <= 1.5 * gap_max) {
+            moved = true;
+            break;
+          }
+          ++result.rejected;
+        }
+        if (!moved) break;
+        wrap(&next);
+        t_prev = t;
+        q = next;
+        if (step > 1 && gap(q, q0) < 0.75 * gap_max) return;  // the curve closed
+        points.push_back(q);
+      }
+    }
+  };
+  Eigen::VectorXd q(n), dual(n);
+  const bool shoulder_dual = model.redundant_info().shoulder_dual;
+  for (int k = 0; k < N; ++k) {
+    const double value =
+        periodic ? lo_j + (hi_j - lo_j) * k / N : lo_j + (hi_j - lo_j) * k / (N - 1);
+    for (int restart = 0; restart < options.redundancy_restarts; ++restart) {
+      for (int i = 0; i < n; ++i) {
+        const auto [lo, hi] = range(i);
+        q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
+      }
+      q[j] = value;
+      ++result.candidates;
+      if (!SolveWithLockedJoint(model, ws, X_goal, j, options.redundancy_restart_iterations,
+                                tolerances, &q)) {
+        ++result.rejected;
+        continue;
+      }
+      wrap(&q);
+      if (!traced(q)) trace(q);
+      if (!shoulder_dual) continue;
+      // (q1 + pi, -q2, q3 + pi): exact up to rounding, verified like every other point.
+      dual = q;
+      dual[0] += kPi;
+      dual[1] = -dual[1];
+      dual[2] += kPi;
+      wrap(&dual);
+      if (CorrectOntoGoal(model, ws, X_goal, 2, tolerances, &dual) && !traced(dual)) trace(dual);
+    }
+  }
+  bool some_outside_limits = false;
+  for (const Eigen::VectorXd& s : points) {
+    if (!AppendWithinLimits(model, s, options, &w.copy_values, &result.solutions)) {
+      some_outside_limits = true;
+    }
+  }
+  if (!result.solutions.empty()) {
+    result.status = IkStatus::kSolved;
+  } else {
+    result.status = some_outside_limits ? IkStatus::kOutsideLimits : IkStatus::kNotFound;
+  }
+  return result;
+}
+
 }  // namespace
 
 IkResult SolveIk(const RobotModel& model, RobotWorkspace& ws, const Pose& X_base_tip_goal,
@@ -685,7 +1182,20 @@ IkResult SolveIk(const RobotModel& model, RobotWorkspace& ws, const Pose& X_base
   }
   IkMethod method = options.method;
   if (method == IkMethod::kAuto) {
-    method = model.ik_kind() == IkKind::kClosedForm ? IkMethod::kClosedForm : IkMethod::kNumerical;
+    switch (model.ik_kind()) {
+      case IkKind::kClosedForm:
+        method = IkMethod::kClosedForm;
+        break;
+      case IkKind::kRedundant:
+        method = IkMethod::kSampledRedundancy;
+        break;
+      case IkKind::kNumerical:
+        method = IkMethod::kNumerical;
+        break;
+    }
+  }
+  if (method == IkMethod::kSampledRedundancy) {
+    return SolveSampledRedundancy(model, ws, X_base_tip_goal, rng, options);
   }
   if (method == IkMethod::kClosedForm) {
     if (model.ik_kind() != IkKind::kClosedForm) {

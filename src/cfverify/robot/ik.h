@@ -22,6 +22,14 @@
 // singularity of the closed form on any branch (wrist centre on axis 1, arm stretched or folded,
 // wrist axes 4 and 6 aligned: infinitely many solutions) or out of reach gives an empty list and
 // says why (IkOptions::keep_regular_branches_at_singularity relaxes the first); never a wrong
+// solution.
+//
+// Sampled redundancy (7 revolute joints, IkKind::kRedundant): a pose has a one-parameter family
+// of solutions. The joint IkOptions::redundancy_joint is fixed at redundancy_samples values over
+// its range; for each value the other six joints are solved by damped Newton steps, seeded from
+// the solutions of the neighbouring value (continuation, both directions) and from random
+// restarts; every solution is verified like the others. The result is a finite, documented
+// subset (IkResult::complete = false): docs/robot.md gives how close it comes to an arbitrary
 // solution. docs/robot.md has the derivation, the conventions and the measured success rates.
 
 #include <random>
@@ -37,10 +45,16 @@
 namespace cfverify::robot {
 
 enum class IkMethod {
-  kAuto,        // the closed form when the chain admits it, else numerical
+  kAuto,        // the closed form when the chain admits it, the sampled set for a 7-joint chain
+                // (IkKind::kRedundant), else numerical
   kClosedForm,  // throws Error(kInvalidArgument) when the chain does not admit it
   kNumerical,   // KDL LMA from seeded restarts, for any chain
+  kSampledRedundancy,  // 7 revolute joints only (else Error(kInvalidArgument)): one joint swept
+                       // over its range at redundancy_samples values, the other six solved
 };
+
+// "auto", "closed_form", "numerical", "sampled_redundancy".
+std::string_view IkMethodName(IkMethod method);
 
 struct IkOptions {
   IkMethod method = IkMethod::kAuto;
@@ -73,6 +87,24 @@ struct IkOptions {
   // above finishes the job.
   int lma_max_iterations = 500;
   double lma_eps = 1e-12;
+  // Sampled redundancy (7 joints; ik.cc, SolveSampledRedundancy): solutions are found by fixing
+  // joint `redundancy_joint` (index from 0; -1: RedundantIkInfo::default_sampled_joint, the
+  // last joint) at `redundancy_samples` values evenly spaced over its limits, ends included
+  // (continuous joints: over [-pi, pi)), and solving the other six from `redundancy_restarts`
+  // random seeds each (damped Newton, `redundancy_restart_iterations` steps). Each solution
+  // not already covered starts a curve of solutions (the self-motion), traced through joint
+  // space in both directions with points at most `redundancy_max_gap` apart in every joint
+  // (rad); a step that fails is halved at most `redundancy_max_halvings` times; a curve stops
+  // after `redundancy_max_trace_steps` steps each way unless it closes first. Every traced
+  // point within the limits is returned. Cost grows with samples x restarts (discovery) and
+  // with the curves' length / max_gap (tracing).
+  int redundancy_joint = -1;
+  int redundancy_samples = 48;
+  int redundancy_restarts = 3;
+  int redundancy_restart_iterations = 60;
+  double redundancy_max_gap = 0.08;
+  int redundancy_max_halvings = 4;
+  int redundancy_max_trace_steps = 4000;
 };
 
 enum class IkStatus {
@@ -80,7 +112,7 @@ enum class IkStatus {
   kUnreachable,    // no real solution of the closed form (position or orientation out of reach)
   kSingular,       // the goal is at a singularity of the closed form
   kOutsideLimits,  // solutions exist, none within the joint limits
-  kNotFound,       // numerical: no restart converged to a verified solution
+  kNotFound,       // numerical or sampled: no restart converged to a verified solution
 };
 std::string_view IkStatusName(IkStatus status);  // "solved", "unreachable", ...
 
@@ -91,6 +123,13 @@ struct IkResult {
   int candidates = 0;                       // branches (closed form) or restarts (numerical) tried
   int rejected = 0;              // candidates that failed the verification after refinement
   bool singular_branch = false;  // closed form: some branch was at a singularity
+  // True only for the closed form: the list holds every solution within the limits. Numerical
+  // and sampled results hold the solutions found, not necessarily all (a 7-joint chain has
+  // infinitely many).
+  bool complete = false;
+  // kSampledRedundancy: the joint swept and the number of its values tried (0 otherwise).
+  int sampled_joint = -1;
+  int redundancy_samples = 0;
 };
 
 // All solutions for the tip pose X_base_tip_goal. `rng` seeds the numerical restarts (unused by

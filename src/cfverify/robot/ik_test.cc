@@ -26,37 +26,12 @@ using testing::RandomJointVector;
 using testing::ReadFile;
 using testing::ReplaceOnce;
 
-constexpr double kPositionTolerance = 1e-9;     // m
-constexpr double kOrientationTolerance = 1e-9;  // rad
+using testing::CheckSolutions;
+using testing::Contains;
+using testing::kOrientationTolerance;
+using testing::kPositionTolerance;
 
-bool Contains(const std::vector<Eigen::VectorXd>& solutions, const Eigen::VectorXd& q,
-              double tolerance = 1e-6) {
-  return std::any_of(solutions.begin(), solutions.end(), [&](const Eigen::VectorXd& s) {
-    return (s - q).cwiseAbs().maxCoeff() < tolerance;
-  });
-}
-
-// Every solution within limits and on the goal to 1e-9 m / 1e-9 rad; returns the worst error.
-PoseError CheckSolutions(const RobotModel& model, RobotWorkspace& ws, const Pose& X_goal,
-                         const IkResult& result) {
-  PoseError worst;
-  for (const Eigen::VectorXd& s : result.solutions) {
-    EXPECT_TRUE(model.IsWithinLimits(s)) << s.transpose();
-    const PoseError e = ComputePoseError(ForwardKinematics(model, ws, s), X_goal);
-    EXPECT_LE(e.position, kPositionTolerance) << s.transpose();
-    EXPECT_LE(e.orientation, kOrientationTolerance) << s.transpose();
-    worst.position = std::max(worst.position, e.position);
-    worst.orientation = std::max(worst.orientation, e.orientation);
-  }
-  return worst;
-}
-
-double SmallestSingularValue(const RobotModel& model, RobotWorkspace& ws,
-                             const Eigen::VectorXd& q) {
-  Jacobian6Xd J;
-  ComputeJacobian(model, ws, q, Pose::Identity(), &J);
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues().minCoeff();
-}
+using testing::SmallestSingularValue;
 
 // The IK round trip of the issue: FK of random in-limit vectors, then IK of that pose.
 void RoundTrip(const RobotModel& model, const char* robot, uint64_t seed, int num_samples,

@@ -47,6 +47,28 @@ std::string_view JointTypeName(JointType type) {
   return "revolute";
 }
 
+std::string_view IkKindName(IkKind kind) {
+  switch (kind) {
+    case IkKind::kClosedForm:
+      return "closed_form";
+    case IkKind::kNumerical:
+      return "numerical";
+    case IkKind::kRedundant:
+      return "redundant";
+  }
+  return "numerical";
+}
+
+std::string_view ClosedFormFamilyName(ClosedFormFamily family) {
+  switch (family) {
+    case ClosedFormFamily::kSphericalWrist:
+      return "spherical_wrist";
+    case ClosedFormFamily::kParallelMiddleAxes:
+      return "parallel_middle_axes";
+  }
+  return "spherical_wrist";
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -173,10 +195,8 @@ class ModelBuilder {
     BuildChain();
     AttachFixedLinks();
     if (options_.load_collision) LoadCollisionShapes();
-    data_->ik_kind = internal::DetectClosedForm(*data_, &data_->closed_form,
-                                                &data_->closed_form_info, &data_->ik_reason)
-                         ? IkKind::kClosedForm
-                         : IkKind::kNumerical;
+    data_->ik_kind = internal::ClassifyIk(*data_, &data_->closed_form, &data_->closed_form_info,
+                                          &data_->redundant_info, &data_->ik_reason);
     return data_;
   }
 
@@ -564,6 +584,7 @@ const Eigen::VectorXd& RobotModel::lower_limits() const { return data_->lower; }
 const Eigen::VectorXd& RobotModel::upper_limits() const { return data_->upper; }
 IkKind RobotModel::ik_kind() const { return data_->ik_kind; }
 const ClosedFormIkInfo& RobotModel::closed_form_info() const { return data_->closed_form_info; }
+const RedundantIkInfo& RobotModel::redundant_info() const { return data_->redundant_info; }
 const std::string& RobotModel::ik_reason() const { return data_->ik_reason; }
 
 int RobotModel::FindLink(std::string_view name) const {

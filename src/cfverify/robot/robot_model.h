@@ -74,23 +74,63 @@ struct CollisionShapeInfo {
 
 // Which inverse kinematics SolveIk uses for this chain (ik.h).
 enum class IkKind {
-  kClosedForm,  // 6 revolute joints, axes 2 and 3 parallel, axis 1 not parallel to them, axes
-                // 4, 5, 6 meeting in one point (spherical wrist): up to 8 branches, exact
+  kClosedForm,  // 6 revolute joints of one of the ClosedFormFamily geometries: up to 8 branches,
+                // exact, complete within the limits
   kNumerical,   // anything else: KDL Levenberg-Marquardt from seeded restarts
+  kRedundant,   // 7 revolute joints: infinitely many solutions per pose; SolveIk returns a
+                // sampled set (points along every self-motion curve found, the curves seeded
+                // with one joint fixed at values over its range), never claimed complete
 };
+
+// "closed_form", "numerical", "redundant".
+std::string_view IkKindName(IkKind kind);
+
+// The 6R geometries the closed form handles, detected from the chain at q = 0 (not from names).
+enum class ClosedFormFamily {
+  // Axes 2 and 3 parallel, axis 1 not parallel to them, axes 4, 5, 6 meeting in one point (the
+  // wrist centre): KR16-2, Kuka 361, most six-axis industrial arms.
+  kSphericalWrist,
+  // Axes 2, 3 and 4 parallel, axis 1 not parallel to them, axis 5 not parallel to them, axes 5
+  // and 6 meeting in one point and not parallel: the Universal Robots family (UR3/5/10/16 and
+  // their e-series), whose wrist is not spherical.
+  kParallelMiddleAxes,
+};
+
+// "spherical_wrist", "parallel_middle_axes".
+std::string_view ClosedFormFamilyName(ClosedFormFamily family);
 
 // Geometry of a chain that admits the closed form, measured at q = 0 in the base frame (metres).
 // Filled only when ik_kind() == kClosedForm; reported by `cfverify robot`.
 struct ClosedFormIkInfo {
+  ClosedFormFamily family = ClosedFormFamily::kSphericalWrist;
   bool shoulder_axes_perpendicular = false;  // axis 1 perpendicular to axis 2 (ortho-parallel)
-  Eigen::Vector3d wrist_centre_base = Eigen::Vector3d::Zero();  // the point where axes 4-6 meet
+  // kSphericalWrist: the point where axes 4-6 meet. kParallelMiddleAxes: the point where axes
+  // 5 and 6 meet, which the q1 equation uses in its place (UR5e: (0.8172, 0.1333, 0.0628),
+  // tool0 moved back 0.0996 along axis 6).
+  Eigen::Vector3d wrist_centre_base = Eigen::Vector3d::Zero();
   double shoulder_offset = 0.0;  // distance between axes 1 and 2 (KR16: 0.26)
-  double upper_arm = 0.0;        // distance between axes 2 and 3 (KR16: 0.68)
-  double forearm = 0.0;          // distance of the wrist centre from axis 3 (KR16: hypot(.67,.035))
-  double elbow_offset = 0.0;     // distance of the wrist centre from the plane through axes 2
-                                 // and 3 at q = 0 (KR16: 0.035, Kuka 361: 0)
-  double lateral_offset = 0.0;   // signed distance along axis 2 from the common normal of axes
-                                 // 1 and 2 to the wrist centre (KR16, Kuka 361: 0)
+  double upper_arm = 0.0;        // distance between axes 2 and 3 (KR16: 0.68, UR5e: 0.425)
+  // kSphericalWrist: distance of the wrist centre from axis 3 (KR16: hypot(.67, .035)).
+  // kParallelMiddleAxes: distance between axes 3 and 4 (UR5e: 0.3922).
+  double forearm = 0.0;
+  double elbow_offset = 0.0;    // distance of the wrist centre (kParallelMiddleAxes: of axis
+                                // 4) from the plane through axes 2 and 3 at q = 0 (KR16:
+                                // 0.035, Kuka 361 and UR5e: 0)
+  double lateral_offset = 0.0;  // signed distance along axis 2 from the common normal of axes
+                                // 1 and 2 to the wrist centre (KR16, Kuka 361: 0; UR5e:
+                                // 0.1333 - 0.0997 sign included, see docs/robot.md)
+  // kParallelMiddleAxes: distance from axis 4 to the point where axes 5 and 6 meet (UR5e:
+  // 0.0997); 0 for kSphericalWrist.
+  double wrist_offset = 0.0;
+};
+
+// Filled only when ik_kind() == kRedundant; reported by `cfverify robot`.
+struct RedundantIkInfo {
+  int default_sampled_joint = 0;  // the joint SolveIk sweeps unless IkOptions says otherwise
+  // Axes 1, 2, 3 meet in one point, axis 2 is perpendicular to axis 1 and axis 3 is along axis
+  // 1 at q = 0 (a spherical shoulder, Panda): T1 T2 T3 is a rotation about that point that
+  // (q1 + pi, -q2, q3 + pi) reproduces exactly, so every solution found brings a second one.
+  bool shoulder_dual = false;
 };
 
 // How a RobotModel is read from a URDF.
@@ -162,10 +202,11 @@ class RobotModel {
   bool IsWithinLimits(const Eigen::VectorXd& q, double tolerance = 0.0) const;
 
   // The inverse kinematics that applies, and the chain's measured wrist geometry (closed form)
-  // or the reason the closed form does not apply (numerical), e.g. "axes 4, 5, 6 do not meet
-  // in a point (axes 5 and 6 are 0.1 m apart)".
+  // or the reason the closed form does not apply (numerical, redundant), e.g. "axes 4, 5, 6 do
+  // not meet in a point (axes 5 and 6 are 0.1 m apart)".
   IkKind ik_kind() const;
   const ClosedFormIkInfo& closed_form_info() const;
+  const RedundantIkInfo& redundant_info() const;
   const std::string& ik_reason() const;
 
   // Internal data for the robot layer's own .cc files and benchmarks (KDL and FCL types).

@@ -20,18 +20,26 @@ namespace cfverify::robot::internal {
 
 // Constants of the closed-form inverse kinematics, measured once on the chain at q = 0 in the
 // base frame (product-of-exponentials form: X(q) = T1(q1) ... T6(q6) X(0), Ti(t) the rotation
-// by t about the line (w[i], r[i])). See ik.cc for the derivation.
+// by t about the line (w[i], r[i])). See ik.cc for the derivations of both families.
 struct ClosedFormGeometry {
+  ClosedFormFamily family = ClosedFormFamily::kSphericalWrist;
   std::array<Eigen::Vector3d, 6> w;  // unit joint axes (URDF sign included)
   std::array<Eigen::Vector3d, 6> r;  // one point on each axis
-  Eigen::Vector3d W0;                // wrist centre (where axes 4, 5, 6 meet)
-  Eigen::Vector3d p_tip_W;           // the wrist centre in the tip frame (constant)
-  Eigen::Matrix3d R0;                // R_base_tip at q = 0
-  double c = 0.0;                    // w[1] . W0: the wrist centre's coordinate along axis 2
-  Eigen::Vector3d a;                 // axis 2 -> axis 3, projected on the plane normal to w[1]
-  Eigen::Vector3d v;                 // axis 3 -> W0, projected likewise
-  Eigen::Vector3d n6;                // a unit vector perpendicular to w[5]
-  double scale = 1.0;                // |a| + |v|: length scale for tolerances (m)
+  // kSphericalWrist: the wrist centre (where axes 4, 5, 6 meet). kParallelMiddleAxes: the point
+  // where axes 5 and 6 meet; r[4] and r[5] are moved onto it.
+  Eigen::Vector3d W0;
+  Eigen::Vector3d p_tip_W;  // W0 in the tip frame (constant)
+  Eigen::Matrix3d R0;       // R_base_tip at q = 0
+  Pose X0_inverse;          // X_base_tip at q = 0, inverted
+  double c = 0.0;           // w[1] . W0: W0's coordinate along axis 2
+  Eigen::Vector3d a;        // axis 2 -> axis 3, projected on the plane normal to w[1]
+  // kSphericalWrist: axis 3 -> W0; kParallelMiddleAxes: axis 3 -> axis 4; projected likewise.
+  Eigen::Vector3d v;
+  Eigen::Vector3d n6;  // a unit vector perpendicular to w[5]
+  Eigen::Vector3d n4;  // kParallelMiddleAxes: a unit vector perpendicular to w[1]
+  // kParallelMiddleAxes: u . Rot(w5, q5) w6 = A5 cos q5 + B5 sin q5 + K5 (u = w[1]).
+  double A5 = 0.0, B5 = 0.0, K5 = 0.0;
+  double scale = 1.0;  // |a| + |v|: length scale for tolerances (m)
 };
 
 // One collision shape of a link; the geometry is shared by every workspace, never modified
@@ -87,6 +95,7 @@ struct RobotModelData {
   IkKind ik_kind = IkKind::kNumerical;
   ClosedFormIkInfo closed_form_info;
   ClosedFormGeometry closed_form;
+  RedundantIkInfo redundant_info;
   std::string ik_reason;
 };
 
@@ -112,9 +121,10 @@ inline KDL::Frame ToKdl(const Pose& X) {
 void ComputeLinkPoses(const RobotModelData& data, const Eigen::VectorXd& q,
                       std::vector<Pose>* X_base_link);
 
-// Examines the chain for the closed-form IK (ik.cc). Returns true and fills `geometry` and
-// `info` when it applies; otherwise returns false with the reason in `reason`.
-bool DetectClosedForm(const RobotModelData& data, ClosedFormGeometry* geometry,
-                      ClosedFormIkInfo* info, std::string* reason);
+// Classifies the chain's inverse kinematics (ik.cc): the closed form of either family (filling
+// `geometry` and `info`), the sampled set of a 7-joint chain (filling `redundant`), or the
+// numerical fallback; `reason` says which and why, or why not.
+IkKind ClassifyIk(const RobotModelData& data, ClosedFormGeometry* geometry, ClosedFormIkInfo* info,
+                  RedundantIkInfo* redundant, std::string* reason);
 
 }  // namespace cfverify::robot::internal

@@ -2,6 +2,7 @@
 
 // Shared helpers of the robot layer's tests: the shipped robots, seeded random joint vectors.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,11 +11,16 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
+#include <Eigen/SVD>
 
 #include "cfverify/common/data_dir.h"
 #include "cfverify/common/pose.h"
+#include "cfverify/robot/ik.h"
+#include "cfverify/robot/kinematics.h"
 #include "cfverify/robot/robot_model.h"
 
 namespace cfverify::robot::testing {
@@ -23,6 +29,9 @@ inline std::filesystem::path DataDir() { return RepositoryDataDir(); }
 inline std::filesystem::path Kr16Urdf() { return DataDir() / "robots/kuka_kr16_2/kr16_2.urdf"; }
 inline std::filesystem::path Kuka361Urdf() { return DataDir() / "robots/kuka361/kuka361.urdf"; }
 
+inline std::filesystem::path Ur5eUrdf() { return DataDir() / "robots/ur5e/ur5e.urdf"; }
+inline std::filesystem::path PandaUrdf() { return DataDir() / "robots/franka_panda/panda.urdf"; }
+
 inline const RobotModel& Kr16() {
   static const RobotModel model = RobotModel::FromUrdfFile(Kr16Urdf());
   return model;
@@ -30,6 +39,18 @@ inline const RobotModel& Kr16() {
 
 inline const RobotModel& Kuka361() {
   static const RobotModel model = RobotModel::FromUrdfFile(Kuka361Urdf());
+  return model;
+}
+
+// base_link -> tool0 (the default tip: the only leaf behind a movable joint).
+inline const RobotModel& Ur5e() {
+  static const RobotModel model = RobotModel::FromUrdfFile(Ur5eUrdf());
+  return model;
+}
+
+// panda_link0 -> panda_link8 (the flange; the URDF has no hand).
+inline const RobotModel& Panda() {
+  static const RobotModel model = RobotModel::FromUrdfFile(PandaUrdf());
   return model;
 }
 
@@ -77,6 +98,41 @@ inline std::string ReplaceOnce(std::string text, const std::string& from, const 
   const size_t at = text.find(from);
   if (at != std::string::npos) text.replace(at, from.size(), to);
   return text;
+}
+
+// The IK's verification tolerances (IkOptions' defaults).
+constexpr double kPositionTolerance = 1e-9;     // m
+constexpr double kOrientationTolerance = 1e-9;  // rad
+
+// Whether some solution equals q to `tolerance` in every joint.
+inline bool Contains(const std::vector<Eigen::VectorXd>& solutions, const Eigen::VectorXd& q,
+                     double tolerance = 1e-6) {
+  for (const Eigen::VectorXd& s : solutions) {
+    if ((s - q).cwiseAbs().maxCoeff() < tolerance) return true;
+  }
+  return false;
+}
+
+// Every solution within limits and on the goal to 1e-9 m / 1e-9 rad; returns the worst error.
+inline PoseError CheckSolutions(const RobotModel& model, RobotWorkspace& ws, const Pose& X_goal,
+                                const IkResult& result) {
+  PoseError worst;
+  for (const Eigen::VectorXd& s : result.solutions) {
+    EXPECT_TRUE(model.IsWithinLimits(s)) << s.transpose();
+    const PoseError e = ComputePoseError(ForwardKinematics(model, ws, s), X_goal);
+    EXPECT_LE(e.position, kPositionTolerance) << s.transpose();
+    EXPECT_LE(e.orientation, kOrientationTolerance) << s.transpose();
+    worst.position = std::max(worst.position, e.position);
+    worst.orientation = std::max(worst.orientation, e.orientation);
+  }
+  return worst;
+}
+
+inline double SmallestSingularValue(const RobotModel& model, RobotWorkspace& ws,
+                                    const Eigen::VectorXd& q) {
+  Jacobian6Xd J;
+  ComputeJacobian(model, ws, q, Pose::Identity(), &J);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues().minCoeff();
 }
 
 }  // namespace cfverify::robot::testing

@@ -132,12 +132,31 @@ void RunIk(const IkArgs& args, CliContext& ctx) {
   if (ctx.json) {
     nlohmann::json list = nlohmann::json::array();
     for (const Eigen::VectorXd& s : solutions) list.push_back(VectorJson(s));
-    PrintJson({{"solutions", list}});
+    // "complete" and "method" were added beside "solutions"; readers of the old form are
+    // unaffected.
+    nlohmann::json doc = {{"solutions", list},
+                          {"method", robot::IkMethodName(result.method)},
+                          {"complete", result.complete && args.all}};
+    if (result.method == robot::IkMethod::kSampledRedundancy) {
+      doc["sampled_joint"] = model.joints()[result.sampled_joint].name;
+      doc["redundancy_samples"] = result.redundancy_samples;
+    }
+    PrintJson(doc);
     return;
   }
-  const char* method = result.method == robot::IkMethod::kClosedForm ? "closed form" : "numerical";
+  const char* method = result.method == robot::IkMethod::kClosedForm          ? "closed form"
+                       : result.method == robot::IkMethod::kSampledRedundancy ? "sampled redundancy"
+                                                                              : "numerical";
   std::cout << "# " << result.solutions.size() << " solution(s) within limits (" << method << ", "
             << robot::IkStatusName(result.status) << ")";
+  if (result.method == robot::IkMethod::kSampledRedundancy) {
+    std::cout << "; a sampled set, not every solution: points along the self-motion curves "
+                 "found with joint "
+              << result.sampled_joint + 1 << " (" << model.joints()[result.sampled_joint].name
+              << ") fixed at " << result.redundancy_samples << " values";
+  } else if (!result.complete) {
+    std::cout << "; the solutions found, not necessarily all";
+  }
   if (!args.all && result.solutions.size() > 1) std::cout << "; showing the nearest to q = 0";
   std::cout << "\n";
   for (const Eigen::VectorXd& s : solutions) std::cout << FormatValues(s) << "\n";
@@ -173,11 +192,17 @@ void RunRobot(const RobotArgs& args, CliContext& ctx) {
     links.push_back(
         {{"name", l.name}, {"body", l.body}, {"on_chain", l.on_chain}, {"collision", shapes}});
   }
-  nlohmann::json ik = {
-      {"kind", model.ik_kind() == robot::IkKind::kClosedForm ? "closed_form" : "numerical"},
-      {"reason", model.ik_reason()}};
+  nlohmann::json ik = {{"kind", robot::IkKindName(model.ik_kind())}, {"reason", model.ik_reason()}};
+  if (model.ik_kind() == robot::IkKind::kRedundant) {
+    ik["complete"] = false;
+    ik["sampled_joint"] = model.joints()[model.redundant_info().default_sampled_joint].name;
+    ik["redundancy_samples"] = robot::IkOptions{}.redundancy_samples;
+  }
   if (model.ik_kind() == robot::IkKind::kClosedForm) {
     const robot::ClosedFormIkInfo& info = model.closed_form_info();
+    ik["family"] = robot::ClosedFormFamilyName(info.family);
+    ik["complete"] = true;
+    ik["wrist_offset"] = info.wrist_offset;
     const Eigen::Vector3d& w = info.wrist_centre_base;
     ik["wrist_centre_at_zero"] = {w.x(), w.y(), w.z()};
     ik["shoulder_axes_perpendicular"] = info.shoulder_axes_perpendicular;
@@ -216,10 +241,24 @@ void RunRobot(const RobotArgs& args, CliContext& ctx) {
   std::cout << "ik: " << model.ik_reason() << "\n";
   if (model.ik_kind() == robot::IkKind::kClosedForm) {
     const robot::ClosedFormIkInfo& info = model.closed_form_info();
-    std::cout << "  wrist centre at q = 0: " << FormatVector(info.wrist_centre_base)
-              << "\n  shoulder offset " << info.shoulder_offset << ", upper arm " << info.upper_arm
-              << ", forearm " << info.forearm << ", elbow offset " << info.elbow_offset
-              << ", lateral offset " << info.lateral_offset << " (m); up to 8 branches\n";
+    std::cout << "  "
+              << (info.family == robot::ClosedFormFamily::kSphericalWrist ? "wrist centre"
+                                                                          : "axes 5 and 6 meet")
+              << " at q = 0: " << FormatVector(info.wrist_centre_base) << "\n  shoulder offset "
+              << info.shoulder_offset << ", upper arm " << info.upper_arm << ", forearm "
+              << info.forearm << ", elbow offset " << info.elbow_offset << ", lateral offset "
+              << info.lateral_offset;
+    if (info.family == robot::ClosedFormFamily::kParallelMiddleAxes) {
+      std::cout << ", wrist offset " << info.wrist_offset;
+    }
+    std::cout << " (m); up to 8 branches\n";
+  }
+  if (model.ik_kind() == robot::IkKind::kRedundant) {
+    const robot::IkOptions defaults;
+    std::cout << "  sampled set, not complete: self-motion curves found from "
+              << defaults.redundancy_samples << " values of "
+              << model.joints()[model.redundant_info().default_sampled_joint].name
+              << ", points at most " << defaults.redundancy_max_gap << " rad apart\n";
   }
 }
 

@@ -42,7 +42,31 @@ const RobotModel& Kuka361() {
   return model;
 }
 
-const RobotModel& Robot(int index) { return index == 0 ? Kr16() : Kuka361(); }
+const RobotModel& Ur5e() {
+  static const RobotModel model =
+      RobotModel::FromUrdfFile(RepositoryDataDir() / "robots/ur5e/ur5e.urdf");
+  return model;
+}
+
+const RobotModel& Panda() {
+  static const RobotModel model =
+      RobotModel::FromUrdfFile(RepositoryDataDir() / "robots/franka_panda/panda.urdf");
+  return model;
+}
+
+// 0 KR16-2, 1 Kuka 361, 2 UR5e, 3 Franka Panda.
+const RobotModel& Robot(int index) {
+  switch (index) {
+    case 0:
+      return Kr16();
+    case 1:
+      return Kuka361();
+    case 2:
+      return Ur5e();
+    default:
+      return Panda();
+  }
+}
 
 Eigen::VectorXd RandomQ(const RobotModel& model, std::mt19937_64& rng) {
   Eigen::VectorXd q(model.num_joints());
@@ -86,14 +110,33 @@ void BM_ClosedFormIkAllBranches(benchmark::State& state) {
   state.counters["solutions_per_pose"] =
       benchmark::Counter(static_cast<double>(solutions) / state.iterations());
 }
-// Args: robot (0 KR16, 1 Kuka 361), 2 pi copies (1 yes).
+// Args: robot (0 KR16, 1 Kuka 361, 2 UR5e), 2 pi copies (1 yes).
 BENCHMARK(BM_ClosedFormIkAllBranches)
     ->ArgNames({"robot", "copies"})
     ->Args({0, 1})
     ->Args({0, 0})
     ->Args({1, 1})
     ->Args({1, 0})
+    ->Args({2, 1})
+    ->Args({2, 0})
     ->Unit(benchmark::kMicrosecond);
+
+// The sampled set of a 7-joint chain (Panda): every curve found, points <= 0.08 rad apart.
+void BM_SampledRedundancyIk(benchmark::State& state) {
+  const RobotModel& model = Panda();
+  const auto poses = ReachablePoses(model, RandomQs(model, 64, 1));
+  RobotWorkspace ws(model);
+  std::mt19937_64 rng(2);
+  size_t i = 0, solutions = 0;
+  for (auto _ : state) {
+    const IkResult r = SolveIk(model, ws, poses[i++ % poses.size()], rng);
+    solutions += r.solutions.size();
+    benchmark::DoNotOptimize(r.solutions.data());
+  }
+  state.counters["solutions_per_pose"] =
+      benchmark::Counter(static_cast<double>(solutions) / state.iterations());
+}
+BENCHMARK(BM_SampledRedundancyIk)->Unit(benchmark::kMillisecond);
 
 // Plain KDL: one LMA solve (unit weights, eps 1e-12) from a random seed; one solution at best,
 // with KDL's rotation error rounded below ~5e-7 rad.
@@ -116,7 +159,13 @@ void BM_KdlLmaCartToJnt(benchmark::State& state) {
   state.counters["converged"] =
       benchmark::Counter(static_cast<double>(converged) / state.iterations());
 }
-BENCHMARK(BM_KdlLmaCartToJnt)->ArgName("robot")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_KdlLmaCartToJnt)
+    ->ArgName("robot")
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(3)
+    ->Unit(benchmark::kMicrosecond);
 
 // Our numerical fallback with a single restart: LMA plus Newton refinement, verification,
 // limit mapping (for the overhead over the plain call).
@@ -138,6 +187,7 @@ BENCHMARK(BM_NumericalIkOneRestart)
     ->ArgName("robot")
     ->Arg(0)
     ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMicrosecond);
 
 // --- FK + Jacobian -------------------------------------------------------------------------------

@@ -100,6 +100,15 @@ expect ik_reachable_has_solutions 0 '^ +-?[0-9]+\.[0-9]+,?$' -- \
 expect ik_unreachable_empty 0 '"solutions": \[\]' -- \
   "$bin" ik --urdf "$kuka" --pose "5 0 1 1 0 0 0" --all --json
 expect robot_kr16_closed_form 0 'closed form' -- "$bin" robot --urdf "$kr16"
+ur5e=$data/robots/ur5e/ur5e.urdf
+panda=$data/robots/franka_panda/panda.urdf
+expect robot_ur5e_parallel_axes 0 'three parallel middle axes' -- "$bin" robot --urdf "$ur5e"
+expect robot_panda_redundant 0 '"kind": "redundant"' -- "$bin" robot --urdf "$panda" --json
+# q = (0.4 -1.1 1.3 -0.9 1.2 0.5): 8 branches x 32 turn copies.
+expect ik_ur5e_all 0 '^# 256 solution' -- "$bin" ik --urdf "$ur5e" --all --pose \
+  "0.59019083926890337 0.43343706145084571 0.44689368240318683 0.21990605501061786 0.19527942135274526 0.40205461742755089 0.86709824078416264"
+expect ik_panda_sampled 0 '"complete": false' -- "$bin" ik --urdf "$panda" --all --json --pose \
+  "0.24163353958032616 0.38411508707751985 0.69005510792759095 -0.12877312977464314 0.99031936769625284 0.0494997271432739 -0.015323446951592564"
 expect fk_wrong_count nonzero 'expected 6 joint values, got 5' -- \
   "$bin" fk --urdf "$kuka" --q "0 0 0 0 0"
 expect fk_nan nonzero 'not finite' -- "$bin" fk --urdf "$kuka" --q "0 0 nan 0 0 0"

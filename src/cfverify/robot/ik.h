@@ -1,15 +1,24 @@
 #pragma once
 
-// Inverse kinematics returning every solution within the joint limits.
+// Inverse kinematics returning every solution within the joint limits (closed form), or a
+// documented subset of them (numerical, sampled).
 //
-// Closed form (RobotModel::ik_kind() == kClosedForm): for 6R chains whose axes 2 and 3 are
-// parallel, axis 1 not parallel to them, and axes 4, 5, 6 meet in a point, detected from the
-// chain's geometry at load time (KR16-2, Kuka 361, most six-axis industrial arms). Joint zero
-// offsets, axis signs, a shoulder offset (axes 1-2), an elbow offset and a lateral offset are
-// all part of the measured geometry. Up to 2 (shoulder) x 2 (elbow) x 2 (wrist) = 8 branches,
-// each refined by Newton steps if needed and verified by forward kinematics, then every copy
-// q_i + 2 pi k of a revolute joint that fits its limits (continuous joints: the value in
-// [-pi, pi)).
+// Closed form (RobotModel::ik_kind() == kClosedForm), two families detected from the chain's
+// geometry at load time (ClosedFormFamily): 6R chains whose axes 2 and 3 are parallel, axis 1
+// not parallel to them, and axes 4, 5, 6 meet in a point (kSphericalWrist: KR16-2, Kuka 361,
+// most six-axis industrial arms); 6R chains whose axes 2, 3, 4 are parallel, axes 1 and 5 not
+// parallel to them, and axes 5 and 6 meet (kParallelMiddleAxes: UR3/5/10/16 and e-series).
+// Joint zero offsets, axis signs and every link offset are part of the measured geometry. Up
+// to 2 x 2 x 2 = 8 branches, each refined by Newton steps if needed and verified by forward
+// kinematics, then every copy q_i + 2 pi k of a revolute joint that fits its limits
+// (continuous joints: the value in [-pi, pi)). IkResult::complete is true.
+//
+// Sampled redundancy (7 revolute joints, IkKind::kRedundant): the solutions of a pose form
+// curves in joint space. Curves are found by fixing IkOptions::redundancy_joint at
+// redundancy_samples values over its range and solving the other six from random seeds, then
+// traced by continuation with points at most redundancy_max_gap apart. The result is a finite
+// subset, IkResult::complete = false; docs/robot.md gives how close it comes to an arbitrary
+// solution (on the Panda: within 0.05 rad for 99 % of random poses).
 //
 // Numerical (any other chain, or on request): KDL's ChainIkSolverPos_LMA with unit weights and
 // a tight tolerance, from the given seeds and then random seeds drawn in the limits from the
@@ -19,18 +28,11 @@
 //
 // Every returned solution satisfies |p_fk - p_goal| <= position_tolerance and
 // angle(R_fk^T R_goal) <= orientation_tolerance, and lies within the URDF limits. A pose at a
-// singularity of the closed form on any branch (wrist centre on axis 1, arm stretched or folded,
-// wrist axes 4 and 6 aligned: infinitely many solutions) or out of reach gives an empty list and
-// says why (IkOptions::keep_regular_branches_at_singularity relaxes the first); never a wrong
-// solution.
-//
-// Sampled redundancy (7 revolute joints, IkKind::kRedundant): a pose has a one-parameter family
-// of solutions. The joint IkOptions::redundancy_joint is fixed at redundancy_samples values over
-// its range; for each value the other six joints are solved by damped Newton steps, seeded from
-// the solutions of the neighbouring value (continuation, both directions) and from random
-// restarts; every solution is verified like the others. The result is a finite, documented
-// subset (IkResult::complete = false): docs/robot.md gives how close it comes to an arbitrary
-// solution. docs/robot.md has the derivation, the conventions and the measured success rates.
+// singularity of the closed form on any branch (wrist centre on axis 1, shoulder roots merging,
+// arm stretched or folded, wrist axes 4 and 6 aligned: infinitely many solutions) or out of
+// reach gives an empty list and says why (IkOptions::keep_regular_branches_at_singularity
+// relaxes the first); never a wrong solution. docs/robot.md has the derivations, the
+// conventions and the measured success rates.
 
 #include <random>
 #include <string_view>
@@ -135,8 +137,9 @@ struct IkResult {
 // All solutions for the tip pose X_base_tip_goal. `rng` seeds the numerical restarts (unused by
 // the closed form; pass a seeded std::mt19937_64 for reproducible results). Throws
 // Error(kInvalidArgument) on a non-finite goal, a seed of the wrong size or kClosedForm on a
-// chain that does not admit it. Cost: closed form a few us; numerical about
-// (seeds + restarts) x 100 us.
+// chain that does not admit it. Cost: closed form a few us (UR with every 2 pi copy: ~15 us,
+// mostly building the 256-entry list); numerical about (seeds + restarts) x 100 us; sampled
+// set (Panda, defaults) about 20 ms.
 IkResult SolveIk(const RobotModel& model, RobotWorkspace& ws, const Pose& X_base_tip_goal,
                  std::mt19937_64& rng, const IkOptions& options = {});
 

@@ -115,6 +115,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Joint values within this of a limit (pure rounding) are moved onto it (rad or m).
 constexpr double kLimitSlack = 1e-12;
+// Newton iterations of a continuation step's corrector (7 joints): the predictor lands within
+// about max_gap^2 of the curve, which quadratic convergence reaches 1e-9 from in 3-4.
+constexpr int kCorrectorIterations = 8;
 // Geometric tolerance of the closed-form detection, relative to the arm's length (the closed
 // form's small residual errors are removed by the Newton refinement).
 constexpr double kDetectRelTolerance = 1e-7;
@@ -157,26 +160,37 @@ namespace internal {
 
 namespace {
 
-// The joint axes (g->w) and a point of each (g->r) at q = 0, in the base frame; returns the tip's
-// pose there and the summed segment lengths. The chain is still private to the loader here, so
-// evaluating its segments (which touches KDL's mutable joint caches) is safe.
-Pose AxesAtZero(const RobotModelData& data, ClosedFormGeometry* g, double* length) {
+// The joint axes (w) and a point of each (r) at q = 0, in the base frame, for every movable
+// joint; returns the tip's pose there and the summed segment lengths. The chain is still
+// private to the loader here, so evaluating its segments (which touches KDL's mutable joint
+// caches) is safe.
+Pose MeasureAxes(const RobotModelData& data, std::vector<Vector3d>* w, std::vector<Vector3d>* r,
+                 double* length) {
   KDL::Frame T = KDL::Frame::Identity();
-  int j = 0;
   for (unsigned k = 0; k < data.chain.getNrOfSegments(); ++k) {
     const KDL::Segment& segment = data.chain.getSegment(k);
     if (segment.getJoint().getType() != KDL::Joint::Fixed) {
       const KDL::Vector axis = T.M * segment.getJoint().JointAxis();
       const KDL::Vector origin = T * segment.getJoint().JointOrigin();
-      g->w[j] = Vector3d(axis.x(), axis.y(), axis.z()).normalized();
-      g->r[j] = Vector3d(origin.x(), origin.y(), origin.z());
-      ++j;
+      w->push_back(Vector3d(axis.x(), axis.y(), axis.z()).normalized());
+      r->push_back(Vector3d(origin.x(), origin.y(), origin.z()));
     }
     const KDL::Frame step = segment.pose(0.0);
     *length += step.p.Norm();
     T = T * step;
   }
   return ToPose(T);
+}
+
+// MeasureAxes for a 6-joint chain, into the closed form's arrays.
+Pose AxesAtZero(const RobotModelData& data, ClosedFormGeometry* g, double* length) {
+  std::vector<Vector3d> w, r;
+  const Pose X0 = MeasureAxes(data, &w, &r, length);
+  for (int i = 0; i < 6; ++i) {
+    g->w[i] = w[i];
+    g->r[i] = r[i];
+  }
+  return X0;
 }
 
 // Family A (spherical wrist) on the axes measured by AxesAtZero.
@@ -347,22 +361,9 @@ IkKind ClassifyIk(const RobotModelData& data, ClosedFormGeometry* g, ClosedFormI
   if (n == 7) {
     redundant->default_sampled_joint = 6;
     // The shoulder dual (RedundantIkInfo::shoulder_dual), measured like the closed forms.
-    std::array<Vector3d, 7> w, r;
-    KDL::Frame T = KDL::Frame::Identity();
+    std::vector<Vector3d> w, r;
     double length = 0.0;
-    for (unsigned k = 0, i = 0; k < data.chain.getNrOfSegments(); ++k) {
-      const KDL::Segment& segment = data.chain.getSegment(k);
-      if (segment.getJoint().getType() != KDL::Joint::Fixed) {
-        const KDL::Vector axis = T.M * segment.getJoint().JointAxis();
-        const KDL::Vector origin = T * segment.getJoint().JointOrigin();
-        w[i] = Vector3d(axis.x(), axis.y(), axis.z()).normalized();
-        r[i] = Vector3d(origin.x(), origin.y(), origin.z());
-        ++i;
-      }
-      const KDL::Frame step = segment.pose(0.0);
-      length += step.p.Norm();
-      T = T * step;
-    }
+    MeasureAxes(data, &w, &r, &length);
     const double tol = kDetectRelTolerance * std::max(length, 1e-3);
     redundant->shoulder_dual = std::abs(w[0].dot(w[1])) < kDetectRelTolerance &&
                                w[0].cross(w[2]).norm() < kDetectRelTolerance &&
@@ -1111,8 +1112,7 @@ IkResult SolveSampledRedundancy(const RobotModel& model, RobotWorkspace& ws, con
         for (int halving = 0; halving <= options.redundancy_max_halvings; ++halving, h *= 0.5) {
           next = q + h * t;
           ++result.candidates;
-          if (CorrectOntoGoal(model, ws, X_goal, options.refine_iterations + 4, tolerances,
-                              &next) &&
+          if (CorrectOntoGoal(model, ws, X_goal, kCorrectorIterations, tolerances, &next) &&
               gap(next, q) <= 1.5 * gap_max) {
             moved = true;
             break;

@@ -122,7 +122,9 @@ struct IkResult {
   std::vector<Eigen::VectorXd> solutions;  // each within limits, verified, distinct
   IkStatus status = IkStatus::kNotFound;
   IkMethod method = IkMethod::kClosedForm;  // the method that ran (never kAuto)
-  int candidates = 0;                       // branches (closed form) or restarts (numerical) tried
+  // Branches (closed form), restarts (numerical), or Newton solves (sampled: discovery seeds
+  // and continuation steps) tried.
+  int candidates = 0;
   int rejected = 0;              // candidates that failed the verification after refinement
   bool singular_branch = false;  // closed form: some branch was at a singularity
   // True only for the closed form: the list holds every solution within the limits. Numerical

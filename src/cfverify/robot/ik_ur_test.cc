@@ -179,12 +179,14 @@ TEST(UrClosedForm, UnreachablePose) {
 }
 
 TEST(UrClosedForm, DetectedFromGeometryNotFromNames) {
-  // The UR5e on a tilted mounting, with the axis signs of the elbow and wrist 2 flipped and zero
-  // offsets of 0.3 rad on the elbow and 0.2 rad on wrist 1: still family B, still solved in
-  // closed form.
+  // The UR5e on a tilted mounting, with a 5 cm shoulder offset between axes 1 and 2, the axis
+  // signs of the elbow and wrist 2 flipped and zero offsets of 0.3 rad on the elbow and 0.2 rad
+  // on wrist 1: still family B, still solved in closed form.
   std::string urdf = ReadFile(testing::Ur5eUrdf());
   urdf = ReplaceOnce(urdf, R"(<origin xyz="0 0 0.1625" rpy="0 0 0"/>)",
                      R"(<origin xyz="0.1 -0.2 0.1625" rpy="0.3 -0.2 0.5"/>)");
+  urdf = ReplaceOnce(urdf, R"(<origin xyz="0 0 0" rpy="1.570796327 0 0"/>)",
+                     R"(<origin xyz="0.05 0 0" rpy="1.570796327 0 0"/>)");
   urdf = ReplaceOnce(urdf, R"(<origin xyz="-0.425 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>)",
                      R"(<origin xyz="-0.425 0 0" rpy="0 0 0.3"/>
@@ -201,6 +203,7 @@ TEST(UrClosedForm, DetectedFromGeometryNotFromNames) {
   const RobotModel m = RobotModel::FromUrdfString(urdf, ".", options);
   ASSERT_EQ(m.ik_kind(), IkKind::kClosedForm) << m.ik_reason();
   EXPECT_EQ(m.closed_form_info().family, ClosedFormFamily::kParallelMiddleAxes);
+  EXPECT_NEAR(m.closed_form_info().shoulder_offset, 0.05, 1e-9);
   RobotWorkspace ws(m);
   std::mt19937_64 rng(9), ik_rng(10);
   int found = 0;

@@ -93,6 +93,29 @@ TEST(RobotModel, LoadsKuka361) {
   EXPECT_EQ(m.collision_shapes().size(), 9u);
 }
 
+// The UR5e's and the Panda's URDFs reference visual .dae meshes that are not in the repository;
+// visuals are never read, so both load with their collision meshes only.
+TEST(RobotModel, LoadsUr5eAndPandaWithoutTheirVisualMeshes) {
+  const RobotModel& ur = testing::Ur5e();
+  EXPECT_EQ(ur.base_link(), "base_link");
+  EXPECT_EQ(ur.tip_link(), "tool0");
+  EXPECT_EQ(ur.collision_shapes().size(), 7u);
+  const RobotModel& panda = testing::Panda();
+  EXPECT_EQ(panda.base_link(), "panda_link0");
+  EXPECT_EQ(panda.tip_link(), "panda_link8");
+  EXPECT_EQ(panda.collision_shapes().size(), 8u);
+  for (const RobotModel* m : {&ur, &panda}) {
+    for (const CollisionShapeInfo& shape : m->collision_shapes()) {
+      EXPECT_EQ(shape.kind, ShapeKind::kMesh);
+      EXPECT_TRUE(fs::is_regular_file(shape.source)) << shape.source;
+    }
+    const std::string urdf = ReadFile(m->source());
+    EXPECT_NE(urdf.find("/visual/"), std::string::npos);  // referenced, and absent:
+  }
+  EXPECT_FALSE(fs::exists(testing::Ur5eUrdf().parent_path() / "ur_description/meshes/ur5e/visual"));
+  EXPECT_FALSE(fs::exists(testing::PandaUrdf().parent_path() / "franka_description/meshes/visual"));
+}
+
 TEST(RobotModel, DetectsClosedFormGeometryOfKr16) {
   const RobotModel& m = Kr16();
   ASSERT_EQ(m.ik_kind(), IkKind::kClosedForm) << m.ik_reason();

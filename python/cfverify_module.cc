@@ -415,6 +415,11 @@ PYBIND11_MODULE(_cfverify, m) {
       .def_property_readonly("upper_limits",
                              [](const Robot& r) { return VectorXd(r.model->upper_limits()); })
       .def_property_readonly(
+          "ik_kind",
+          [](const Robot& r) { return std::string(robot::IkKindName(r.model->ik_kind())); },
+          "'closed_form' (every branch), 'redundant' (a sampled, finite set: 7 joints) or "
+          "'numerical'.")
+      .def_property_readonly(
           "ik_reason", [](const Robot& r) { return r.model->ik_reason(); },
           "Which inverse kinematics applies, and why.")
       .def("fk", &Robot::Fk, py::arg("q"),

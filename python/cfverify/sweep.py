@@ -108,7 +108,7 @@ def run_placement(scenario_path, placement):
         row["error"] = ""
     except Exception as e:  # a failed placement is a row with its error
         code = getattr(e, "code", type(e).__name__)
-        row.update({k: "" for k in COLUMNS if k not in row})
+        row.update({k: "" for k in COLUMNS if k not in KEY_COLUMNS})  # no partial results
         row["error"] = f"{code}: {e}".replace("\n", " ")
     row["seconds"] = f"{time.monotonic() - t0:.3f}"
     return row

@@ -21,6 +21,7 @@
 #include "cfverify/common/format.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/contact/contact_json.h"
+#include "cfverify/geometry/polyhedron_json.h"
 #include "cfverify/graph/contact_state_graph.h"
 #include "cfverify/graph/generation.h"
 #include "cfverify/plan/plan.h"
@@ -278,6 +279,16 @@ class Scenario {
     return {std::make_shared<const robot::RobotModel>(*m->models.robot)};
   }
 
+  // The B-rep of part "a" or "b" as `cfverify mesh --json` prints it.
+  py::object Brep(const std::string& part) {
+    if (part != "a" && part != "b") {
+      throw Error(ErrorCode::kInvalidArgument,
+                  StrCat("brep: expected the part \"a\" or \"b\", got \"", part, "\""));
+    }
+    const auto m = Built();
+    return ToPython(geometry::PolyhedronToJson((part == "a" ? m->models.a : m->models.b)->poly()));
+  }
+
   py::object Contacts(const Matrix4& X_BA, std::optional<double> tolerance) {
     const auto m = Built();
     const double tol = tolerance ? *tolerance : m->models.free->params().contact_tolerance;
@@ -517,6 +528,10 @@ PYBIND11_MODULE(_cfverify, m) {
            "Moves B to X_base_B (4 x 4), and with it, rigidly, every obstacle whose "
            "moves_with_b is true (the table under the block).")
       .def_property_readonly("robot", &Scenario::GetRobot)
+      .def("brep", &Scenario::Brep, py::arg("part"),
+           "The B-rep of part 'a' or 'b' (metres, in the part's frame) as `cfverify mesh "
+           "--json` prints it: vertices, edges with their faces and convexity, faces with "
+           "their loops, the repairs made.")
       .def("contacts", &Scenario::Contacts, py::arg("X_BA"), py::arg("tolerance") = py::none(),
            "The contacts of A at X_BA (4 x 4, in B's frame) as `cfverify contacts --json` "
            "reports them: {'cf', 'pcs', 'ecs', 'penetrating', 'distance', ...}. tolerance: "

@@ -269,5 +269,20 @@ def test_bad_values_raise_invalid_argument(peg):
 
 
 def test_help_documents_verify():
-    doc = cfverify.Scenario.verify.__doc__
-    assert "traversal" in doc and "threads" in doc and "GIL" in doc
+    for f in (cfverify.verify, cfverify.Scenario.verify):
+        assert "traversal" in f.__doc__ and "threads" in f.__doc__ and "GIL" in f.__doc__
+
+
+def test_the_module_functions_take_a_path(peg_result):
+    r = cfverify.verify(PEG, threads=2)
+    assert r.counts == peg_result.counts
+
+
+def test_brep_matches_the_mesh_command(peg):
+    part = os.path.join(DATA, "parts", "agh_peg_hole", "4gon_box_t5mm.stl")
+    theirs = json.loads(cli("mesh", "--in", part, "--scale", "0.001", "--json").stdout)
+    mine = peg.brep("b")
+    assert mine["counts"] == theirs["counts"]
+    assert [f["loops"] for f in mine["faces"]] == [f["loops"] for f in theirs["faces"]]
+    with pytest.raises(cfverify.Error):
+        peg.brep("c")

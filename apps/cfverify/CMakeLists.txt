@@ -9,9 +9,13 @@ set_target_properties(cfverify PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 
 if(CFVERIFY_BUILD_TESTS)
   # The command line is tested end to end: exit codes, JSON documents, messages.
+  set(cli_test_quick "")
+  if(CFVERIFY_SANITIZE)
+    set(cli_test_quick --quick)  # the repeated whole verifications run in the release suite
+  endif()
   add_test(NAME cli_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cfverify>
-                   ${CFVERIFY_DATA_DIR})
+                   ${CFVERIFY_DATA_DIR} ${cli_test_quick})
   # Checkpoints: a run killed midway (SIGKILL, SIGTERM, SIGINT) and resumed gives the same files.
   add_test(NAME resume_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:cfverify>

@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
 # End-to-end tests of the cfverify command line: documents, exit codes and error messages.
-#   cli_test.sh CFVERIFY_BINARY DATA_DIR
-# Prints one line per check and closes with "N passed, N failed".
+#   cli_test.sh CFVERIFY_BINARY DATA_DIR [--quick]
+# Prints one line per check and closes with "N passed, N failed". --quick (the sanitizer build,
+# where a verification runs 10 times slower) skips the checks that repeat a whole verification
+# of a bundled scenario another check already ran: the second demo (--json) and the
+# thread-count comparison (both run in the release suite).
 set -u
 bin=$1
 data=$2
+quick=0
+if [ "${3:-}" = --quick ]; then quick=1; fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passed=0
@@ -134,7 +139,9 @@ expect demo_corner_blocked 0 "hits obstacle 'plate'" -- cat "$tmp/demo/cube_in_c
 expect demo_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/demo/cube_in_corner/viewer.html"
 expect demo_svg 0 '<svg' -- cat "$tmp/demo/cube_in_corner/graph.svg"
 expect demo_no_temporaries 0 '^none$' -- bash -c "ls -A '$tmp/demo' '$tmp/demo/peg_in_hole' | grep -q '^\\.' || echo none"
-expect demo_json 0 '"feasible_arcs"' -- "$bin" demo -o "$tmp/demo2" --json
+if [ $quick = 0 ]; then
+  expect demo_json 0 '"feasible_arcs"' -- "$bin" demo -o "$tmp/demo2" --json
+fi
 # generate: the graph of a scenario's parts, then validated against them by the graph command at the
 # scenario's contact tolerance (controller.contact_tolerance: 2e-5)
 full=$data/scenarios/test/full.yaml
@@ -148,7 +155,9 @@ corner=$data/scenarios/cube_in_corner.yaml
 expect verify_corner 0 '"reachable"' -- "$bin" verify "$corner" -o "$tmp/v" --json
 expect verify_viewer 0 'cfverify.viewer/1' -- grep -o -m1 'cfverify.viewer/1' "$tmp/v/viewer.html"
 expect verify_corner_csv 0 '^step,phase,' -- bash -c "head -n 1 '$tmp'/v/arcs/*.csv | sort -u"
-expect verify_threads_identical 0 '^same$' -- bash -c "'$bin' verify '$corner' -o '$tmp/v1' --threads 1 2>/dev/null && '$bin' verify '$corner' -o '$tmp/v2' --threads 2 2>/dev/null && cmp -s '$tmp/v1/result.json' '$tmp/v2/result.json' && echo same"
+if [ $quick = 0 ]; then
+  expect verify_threads_identical 0 '^same$' -- bash -c "'$bin' verify '$corner' -o '$tmp/v1' --threads 1 2>/dev/null && '$bin' verify '$corner' -o '$tmp/v2' --threads 2 2>/dev/null && cmp -s '$tmp/v1/result.json' '$tmp/v2/result.json' && echo same"
+fi
 # --threads (and --samples) are checked alike by every command, before anything runs.
 expect demo_threads_negative nonzero 'threads.*not in range' -- \
   "$bin" demo --threads -1 -o "$tmp/demo_threads"

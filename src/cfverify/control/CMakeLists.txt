@@ -6,7 +6,7 @@ cfverify_add_library(control
 
 cfverify_add_test(cfverify_control_test
   SOURCES springs_test.cc controller_test.cc relaxation_test.cc free_path_test.cc
-          adaptive_steps_test.cc
+          adaptive_steps_test.cc null_space_test.cc
   DEPS cfverify::control)
 
 # Proves that a controller step allocates no memory, by counting every malloc of the process

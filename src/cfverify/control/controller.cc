@@ -153,6 +153,12 @@ void ControllerModel::Init(const ControllerParams& params) {
   params_ = ResolveParams(params, scales);
   max_step_ = params_.max_step_fraction * params_.contact_tolerance;
   max_long_turn_ = std::max(max_step_, std::sqrt(0.2 * params_.contact_tolerance * max_radius_));
+  max_null_step_ = 0.0;
+  if (held_ && held_->robot().num_joints() > 6) {
+    const double n = held_->robot().num_joints();
+    max_null_step_ = std::min(
+        kMaxJointStep, std::sqrt(0.2 * max_step_ / (n * (params_.arm_length + max_radius_))));
+  }
   roles_ = MakeRoleTable(params_);
 }
 
@@ -207,6 +213,7 @@ ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
     tau.resize(joints);
     k_tau.resize(joints);
     qdot.resize(joints);
+    dq_null.setZero(joints);
   }
 }
 
@@ -399,6 +406,42 @@ void RobotTerms(const ControllerModel& m, ControllerWorkspace& ws, const VectorX
   JJt.diagonal().array() += lambda2;
   ws.dls.compute(JJt);
   *Minv = ws.dls.solve(Matrix6d::Identity());
+}
+
+// The null-space joint step (NullSpaceStep, controller.h) with the damped inverse Minv of
+// RobotTerms at q. Projecting with the pseudo-inverse the primary task uses keeps the two
+// consistent: undamped, J+ J is the orthogonal projector onto J's row space and J dq = 0;
+// damped, N = I - Js^T Minv Js is still symmetric with eigenvalues lambda^2 / (sigma^2 +
+// lambda^2) in (0, 1], so dq is still a descent direction of the cost, and the leak into A's
+// twist, S J dq = lambda^2 Minv Js dq0, is part of the realised twist the step limit bounds.
+bool NullSpaceMotion(const ControllerModel& m, ControllerWorkspace& ws, const VectorXd& q,
+                     const Matrix6d& Minv, VectorXd* dq) {
+  const ControllerParams& P = m.params();
+  const int n = m.held()->robot().num_joints();
+  dq->setZero(n);
+  if (n <= 6 || P.null_space_gain == 0.0) return false;
+  const auto& lo = m.held()->robot().lower_limits();
+  const auto& hi = m.held()->robot().upper_limits();
+  const double margin = P.null_space_margin;
+  const double step0 = P.null_space_gain * m.max_null_step();
+  bool active = false;
+  for (int i = 0; i < n; ++i) {
+    const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];
+    double c = 0.0;
+    if (d_lo < margin) c += (margin - d_lo) / margin;
+    if (d_hi < margin) c -= (margin - d_hi) / margin;
+    if (c != 0.0) {
+      (*dq)[i] = step0 * c;
+      active = true;
+    }
+  }
+  if (!active) return false;
+  // N dq0 = dq0 - Js^T Minv Js dq0 (J+ J = Js^T Minv S J = Js^T Minv Js).
+  const Vector6d y = Minv * (ws.Js * *dq);
+  dq->noalias() -= ws.Js.transpose() * y;
+  const double norm = dq->norm();
+  if (norm > m.max_null_step()) *dq *= m.max_null_step() / norm;
+  return true;
 }
 
 // The torsion springs at the joints of a held A: away from near limits (into w, K) and, when
@@ -629,6 +672,10 @@ void MoveA(const ControllerModel& m, ControllerWorkspace& ws, const Matrix6d& Mi
     st.head<3>() *= 1.0 / P.arm_length;
     const Vector6d y = Minv * st;
     ws.qdot.noalias() = ws.Js.transpose() * y;
+    // A redundant arm adds a null-space motion away from its joint limits: (I - J+ J) qdot_0.
+    // It is scaled with the rest of the step: the step limit bounds the realised twist,
+    // including what damping lets leak from the null-space motion into A's motion.
+    if (NullSpaceMotion(m, ws, state.q, Minv, &ws.dq_null)) ws.qdot += (1.0 / h) * ws.dq_null;
     const Vector6d t_real = ws.J * ws.qdot;
     const double s = scale_for(t_real);
     out.displacement = s * largest_step(t_real);
@@ -696,6 +743,16 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   ws.travelled += out.displacement;
   if (ws.short_steps_left > 0) --ws.short_steps_left;
   return out;
+}
+
+bool NullSpaceStep(const ControllerModel& m, ControllerWorkspace& ws, const VectorXd& q,
+                   VectorXd* dq) {
+  if (!m.held()) throw Error(ErrorCode::kInvalidArgument, "NullSpaceStep: A is not held");
+  m.held()->robot().CheckJointVector(q, "NullSpaceStep: q");
+  double sigma_min = 0.0;
+  Matrix6d Minv;
+  RobotTerms(m, ws, q, &sigma_min, &Minv);
+  return NullSpaceMotion(m, ws, q, Minv, dq);
 }
 
 // ---------------------------------------------------------------------------------------------

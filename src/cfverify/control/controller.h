@@ -56,6 +56,10 @@ enum class MotionStatus : std::uint8_t {
 };
 std::string_view MotionStatusName(MotionStatus status);  // "success", "joint_limit", ...
 
+// The largest joint step of a free path and of the null-space motion of a held A (rad; m for a
+// prismatic joint): links move at most this times their distance from each joint axis.
+inline constexpr double kMaxJointStep = 0.9e-3;
+
 // The held A: a robot whose tip holds A rigidly (X_base_A = X_base_tip X_tip_A). W is the
 // robot's base frame. The collision scene must hold B (at X_WB) and whatever else surrounds the
 // robot, and A as its held object with the same grasp: MakeHeldScene builds one.
@@ -125,6 +129,12 @@ class ControllerModel {
   // (max(max_step, sqrt(0.2 tol max_radius)), m): the springs' linearisation stays exact to a
   // tenth of the tolerance.
   double max_long_turn() const { return max_long_turn_; }
+  // Held A with more than 6 joints: the largest null-space joint step (the 2-norm of the step's
+  // joint motion in the Jacobian's null space, rad), min(kMaxJointStep,
+  // sqrt(0.2 max_step / (n (arm_length + max_radius)))), so that the null-space motion's
+  // second-order displacement of A (FK's curvature: at most (arm_length + max_radius) n
+  // |dq|^2 / 2) stays below a tenth of max_step. 0 for 6 joints or fewer and for a free A.
+  double max_null_step() const { return max_null_step_; }
   const std::array<RoleSpec, kNumSpringRoles>& roles() const { return roles_; }
 
  private:
@@ -140,6 +150,7 @@ class ControllerModel {
   std::array<Eigen::Vector3d, 8> anchors_A_;
   double max_step_ = 0.0;
   double max_long_turn_ = 0.0;
+  double max_null_step_ = 0.0;
   std::array<RoleSpec, kNumSpringRoles> roles_;
 };
 
@@ -278,6 +289,7 @@ class ControllerWorkspace {
   bool J_valid = false;
   Pose X_WC_J = Pose::Identity();
   Eigen::VectorXd tau, k_tau, qdot;
+  Eigen::VectorXd dq_null;  // the last step's null-space joint motion (before the step limit)
   Eigen::LDLT<Matrix6d> dls;
   Eigen::LDLT<Matrix6d> dynamics;
 };
@@ -302,6 +314,18 @@ StepOutcome Step(const ControllerModel& model, ControllerWorkspace& ws, const Mo
 // ws.wrench, ws.stiffness), without its checks and without moving A. For tests and inspection.
 void EvaluateSprings(const ControllerModel& model, ControllerWorkspace& ws, const MotionTask& task,
                      const StepCommand& command, const MotionState& state);
+
+// The null-space joint step of a held A at q (rad per step; docs/control.md, "Null space"):
+// dq = N dq0, N = I - J+ J with J+ = Js^T Minv S the step's own (damped) pseudo-inverse, and
+// dq0_i = null_space_gain * max_null_step * (c_lo_i - c_hi_i), c = (margin - d) / margin for a
+// joint closer than null_space_margin to a limit (d: its distance to it), else 0: the descent
+// direction of sum_i c_i^2 / 2. Scaled to |dq| <= max_null_step. Without damping J dq = 0 to
+// rounding; with damping lambda, S J dq = lambda^2 Minv Js dq0 (at most lambda |dq0| / 2).
+// Writes *dq (resized to the joints); returns false, dq zero, for a chain of 6 joints or fewer,
+// null_space_gain = 0 or no joint within the margin. Cost: RobotTerms (FK, Jacobian, 6 x 6
+// solve) plus O(6 n); no allocation once dq is sized.
+bool NullSpaceStep(const ControllerModel& model, ControllerWorkspace& ws, const Eigen::VectorXd& q,
+                   Eigen::VectorXd* dq);
 
 // ---- Whole motions ----
 

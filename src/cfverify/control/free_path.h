@@ -6,7 +6,7 @@
 // joint vector (so the arm keeps its branch), and every state is checked as a controller step
 // checks it, with "no contact with B" as the CF. The step adapts to the clearance: no point of
 // A moves more than the distance to B beyond the contact tolerance (at least max_step), and no
-// joint more than kMaxJointStep, so no contact is skipped. No randomness.
+// joint more than kMaxJointStep (controller.h), so no contact is skipped. No randomness.
 
 #include <string>
 #include <vector>
@@ -17,9 +17,6 @@
 #include "cfverify/control/controller.h"
 
 namespace cfverify::control {
-
-// The largest joint step of a free path (rad; m for a prismatic joint).
-inline constexpr double kMaxJointStep = 0.9e-3;
 
 struct FreePathResult {
   MotionStatus status = MotionStatus::kSuccess;

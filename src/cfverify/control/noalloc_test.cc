@@ -1,8 +1,9 @@
 // Proves that a controller step allocates no memory once BeginMotion has sized the workspace:
-// for a free A and for A held by the Kuka 361 (contact query, unintended-EC refreshes, FK and
-// Jacobian, eigenvalues, damped least squares, collision query, integration). Allocations are
-// counted by common/malloc_counter (Eigen, KDL and FCL included); under AddressSanitizer, which
-// owns malloc, the tests skip themselves.
+// for a free A, for A held by the Kuka 361 and by the 7-joint Panda (contact query,
+// unintended-EC refreshes, FK and Jacobian, eigenvalues, damped least squares, null-space
+// motion, collision query, integration). Allocations are counted by common/malloc_counter
+// (Eigen, KDL and FCL included); under AddressSanitizer, which owns malloc, the tests skip
+// themselves.
 
 #include <cmath>
 #include <cstddef>
@@ -99,6 +100,22 @@ TEST(NoAllocation, HeldStepNearJointLimitsAndWithAJointGoal) {
   const int moved = CountSteps(m, task, start, 200, &n);
   EXPECT_EQ(n, 0) << "allocations in 200 held steps with torsion springs";
   EXPECT_GT(moved, 150);
+}
+
+TEST(NoAllocation, HeldStepOfASevenJointArmWithItsNullSpace) {
+  // The Panda's null-space motion acting: panda_joint2 starts 0.05 rad from its limit.
+  if (!CFVERIFY_COUNT_MALLOC) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  int joint = -1;
+  const testing::PandaOnTable s = testing::PandaNearALimit(0.05, &joint);
+  const ControllerModel m = s.Model();
+  const MotionTask task = s.Slide(m, 0.002);
+  MotionState start;
+  start.q = s.q_start;
+  start.X_WA = s.X_WA_start;
+  long n = 0;
+  const int moved = CountSteps(m, task, start, 300, &n);
+  EXPECT_EQ(n, 0) << "allocations in 300 held steps with the null-space motion";
+  EXPECT_GT(moved, 250);
 }
 
 }  // namespace

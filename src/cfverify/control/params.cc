@@ -85,6 +85,10 @@ ControllerParams ResolveParams(const ControllerParams& in, const ParamScales& sc
   if (!std::isfinite(p.dls_max_damping) || p.dls_max_damping < 0.0) {
     Reject("dls_max_damping", "a finite value >= 0", p.dls_max_damping);
   }
+  if (!std::isfinite(p.null_space_gain) || p.null_space_gain < 0.0) {
+    Reject("null_space_gain", "a finite value >= 0", p.null_space_gain);
+  }
+  Scaled(p.null_space_margin, "null_space_margin", 3.0 * p.joint_limit_margin);
   if (!std::isfinite(p.singular_value_min) || p.singular_value_min < 0.0) {
     Reject("singular_value_min", "a finite value >= 0", p.singular_value_min);
   }
@@ -138,6 +142,8 @@ nlohmann::json ParamsToJson(const ControllerParams& p) {
       {"joint_goal_stiffness", p.joint_goal_stiffness},
       {"dls_threshold", p.dls_threshold},
       {"dls_max_damping", p.dls_max_damping},
+      {"null_space_gain", p.null_space_gain},
+      {"null_space_margin", p.null_space_margin},
       {"singular_value_min", p.singular_value_min},
       {"check_link_collisions", p.check_link_collisions},
       {"unintended_refresh_steps", p.unintended_refresh_steps},

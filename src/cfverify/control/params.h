@@ -89,6 +89,16 @@ struct ControllerParams {
   // damping factor grows from 0 to dls_max_damping (unitless).
   double dls_threshold = 0.05;
   double dls_max_damping = 0.05;
+  // Redundancy (chains of more than 6 joints; docs/control.md, "Null space"): each step adds a
+  // joint motion in the null space of the Jacobian that moves joints within null_space_margin
+  // of a limit away from it, without moving A (to first order). The joint step before the
+  // projection is null_space_gain * ControllerModel::max_null_step() times how deep the joint
+  // is in the margin (0 at its edge, 1 at the limit); after it, at most max_null_step() in all.
+  // Unitless, >= 0; 0 turns the null-space motion off (it is not a scaled field).
+  double null_space_gain = 4.0;
+  // Where the null-space motion acts (rad; m for prismatic). Default 3 joint_limit_margin: it
+  // moves a joint back before the joint-limit torsion spring is reached.
+  double null_space_margin = 0.0;
   // A motion fails with kSingularity when the smallest singular value of the scaled Jacobian
   // drops below this (unitless).
   double singular_value_min = 1e-3;

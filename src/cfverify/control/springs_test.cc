@@ -132,6 +132,11 @@ TEST(ControllerParams, DefaultsScaleWithTheTolerance) {
   EXPECT_DOUBLE_EQ(p.break_distance, 2.5e-5);
   EXPECT_DOUBLE_EQ(p.radius_of_gyration, 0.1);
   EXPECT_DOUBLE_EQ(p.arm_length, 1.5);
+  // The null space acts before the joint-limit springs do; gain 0 stays 0 (off).
+  EXPECT_DOUBLE_EQ(p.null_space_margin, 3 * p.joint_limit_margin);
+  ControllerParams off;
+  off.null_space_gain = 0.0;
+  EXPECT_EQ(ResolveParams(off, scales).null_space_gain, 0.0);
   // The saturated goal force moves A at exactly the largest step: f h / d = s.
   EXPECT_NEAR(p.goal_force * p.time_step / p.linear_damping, 0.25e-5, 1e-20);
   ControllerParams mine;
@@ -151,6 +156,16 @@ TEST(ControllerParams, RejectsOutOfRangeValues) {
   EXPECT_THAT([&] { ResolveParams(p, scales); },
               ::testing::ThrowsMessage<Error>(
                   ::testing::HasSubstr("max_step_fraction: expected a value in (0, 1), got 1.5")));
+  p = {};
+  p.null_space_gain = -1;
+  EXPECT_THAT([&] { ResolveParams(p, scales); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr(
+                  "ControllerParams.null_space_gain: expected a finite value >= 0, got -1")));
+  p = {};
+  p.null_space_margin = -0.1;
+  EXPECT_THAT([&] { ResolveParams(p, scales); },
+              ::testing::ThrowsMessage<Error>(
+                  ::testing::HasSubstr("ControllerParams.null_space_margin: expected a finite")));
   p = {};
   p.mass = -1;
   EXPECT_THAT([&] { ResolveParams(p, scales); },

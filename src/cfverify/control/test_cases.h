@@ -7,10 +7,12 @@
 #include <numbers>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "cfverify/contact/contact_types.h"
 #include "cfverify/control/controller.h"
 #include "cfverify/control/test_util.h"
+#include "cfverify/robot/kinematics.h"
 
 namespace cfverify::control::testing {
 
@@ -195,5 +197,80 @@ struct PegInHole {
     return task;
   }
 };
+
+// ---- A 5 cm cube held by the Franka Panda (7 joints) on a table ----
+
+// Distance of joint i of q to its nearer limit.
+inline double LimitDistance(const robot::RobotModel& r, const Eigen::VectorXd& q, int i) {
+  return std::min(q[i] - r.lower_limits()[i], r.upper_limits()[i] - q[i]);
+}
+
+// From q, along the Panda's self-motion (the null space of the Jacobian of PandaGrasp's frame,
+// in steps of 1e-3 rad, so A's pose drifts only by second-order terms), starting in `direction`
+// (+-1) along the null vector, until some joint is `gap` from a limit; *joint is that joint (-1
+// if none after 20 rad).
+inline Eigen::VectorXd WalkSelfMotion(const robot::RobotModel& r, Eigen::VectorXd q, double gap,
+                                      double direction, int* joint) {
+  robot::RobotWorkspace ws(r);
+  robot::Jacobian6Xd J(6, r.num_joints());
+  Eigen::VectorXd previous;
+  for (int it = 0; it < 20000; ++it) {
+    robot::ComputeJacobian(r, ws, q, PandaGrasp(), &J);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+    Eigen::VectorXd n = svd.matrixV().col(r.num_joints() - 1);
+    if (previous.size() == 0) {
+      n *= direction;
+    } else if (n.dot(previous) < 0) {
+      n = -n;
+    }
+    previous = n;
+    q += 1e-3 * n;
+    for (int i = 0; i < r.num_joints(); ++i) {
+      if (LimitDistance(r, q, i) < gap) {
+        *joint = i;
+        return q;
+      }
+    }
+  }
+  *joint = -1;
+  return q;
+}
+
+// The 5 cm cube held by the Panda (PandaGrasp) and a 0.2 x 0.2 x 0.05 m block placed under it at
+// q_start: the block's top face on the cube's bottom face (A's +z, the flange's axis, points
+// down), face-face.
+struct PandaOnTable {
+  std::shared_ptr<const contact::ContactGeometry> cube = BoxPart(Vector3d::Constant(0.05));
+  std::shared_ptr<const contact::ContactGeometry> table = BoxPart(Vector3d(0.2, 0.2, 0.05));
+  Eigen::VectorXd q_start;
+  Pose X_WA_start, X_WB;
+
+  explicit PandaOnTable(const Eigen::VectorXd& q) : q_start(q) {
+    robot::RobotWorkspace ws(Panda());
+    X_WA_start = robot::ForwardKinematics(Panda(), ws, q) * PandaGrasp();
+    X_WB = X_WA_start *
+           At({0, 0, 0.025 + 0.025}, AngleAxisd(M_PI, Vector3d::UnitX()).toRotationMatrix());
+  }
+  ControllerModel Model(const ControllerParams& p = {}) const {
+    HeldSetup held{MakeHeldScene(Panda(), *cube, *table, PandaGrasp(), X_WB), PandaGrasp()};
+    return ControllerModel(cube, table, X_WB, std::move(held), p);
+  }
+  // Slide the cube `distance` along the table's x axis, face-face kept.
+  MotionTask Slide(const ControllerModel& m, double distance) const {
+    MotionTask task;
+    Pose goal = X_WA_start;
+    goal.translation() += distance * X_WB.linear().col(0);
+    ContactFormation cf_goal;
+    task.goal_points = GoalEcPoints(m, goal, &cf_goal);
+    GoalEcPoints(m, X_WA_start, &task.constraining);
+    return task;
+  }
+};
+
+// The self-motion from the ready configuration, walked until panda_joint2 is `gap` from its
+// lower limit (the first joint to get there this way), with the cube on the table there.
+inline PandaOnTable PandaNearALimit(double gap, int* joint) {
+  return PandaOnTable(WalkSelfMotion(Panda(), PandaReady(), gap, -1.0, joint));
+}
 
 }  // namespace cfverify::control::testing

@@ -1,7 +1,7 @@
 #pragma once
 
 // Shared helpers of the control layer's tests and benchmark: parts, poses, element lookups by
-// geometry, a slab with a block on it, the Kuka 361 holding A.
+// geometry, a slab with a block on it, the Kuka 361 and the Franka Panda holding A.
 
 #include <algorithm>
 #include <cmath>
@@ -202,5 +202,29 @@ inline Eigen::VectorXd KukaReference() {
   q << 0.0, 0.4, 1.4, 0.0, 1.3, 0.0;
   return q;
 }
+
+// ---- The held A: the Franka Panda (7 joints) ----
+
+// The Panda from data/robots/franka_panda (no hand), its chain from panda_link0 to the flange
+// panda_link8.
+inline const robot::RobotModel& Panda() {
+  static const robot::RobotModel model = [] {
+    robot::RobotLoadOptions options;
+    options.tip_link = "panda_link8";
+    return robot::RobotModel::FromUrdfFile(DataDir() / "robots/franka_panda/panda.urdf", options);
+  }();
+  return model;
+}
+
+// The Panda's "ready" configuration: the flange pointing down about 0.3 m in front of the base.
+inline Eigen::VectorXd PandaReady() {
+  Eigen::VectorXd q(7);
+  q << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4;
+  return q;
+}
+
+// The grasp of a part held by the Panda: A's frame 0.1 m beyond the flange (about where a hand
+// holds it), with the flange's axes.
+inline Pose PandaGrasp() { return At({0, 0, 0.1}); }
 
 }  // namespace cfverify::control::testing

@@ -60,6 +60,8 @@ const ParamField kParamFields[] = {
     {"joint_goal_stiffness", &P::joint_goal_stiffness},
     {"dls_threshold", &P::dls_threshold},
     {"dls_max_damping", &P::dls_max_damping},
+    {"null_space_gain", &P::null_space_gain},
+    {"null_space_margin", &P::null_space_margin},
     {"singular_value_min", &P::singular_value_min},
     {"check_link_collisions", &P::check_link_collisions},
     {"unintended_refresh_steps", &P::unintended_refresh_steps},

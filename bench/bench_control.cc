@@ -1,5 +1,6 @@
 // Speed of the virtual compliant controller (docs/control.md, "Speed"): one step of the held A
-// (the Kuka 361 inserting the AGH square peg along a wall of its hole) and of the free A, the
+// (the Kuka 361 inserting the AGH square peg along a wall of its hole; the 7-joint Panda sliding
+// a cube with its null-space motion acting) and of the free A, the
 // parts of the held step measured on the same states (contact query, neighbour-list refresh,
 // FK + Jacobian, eigenvalues + damped least squares, link collision query), and whole
 // compliant relaxation motions of the test cases (time, steps).
@@ -79,6 +80,37 @@ void BM_FreeStep_PegInHole(benchmark::State& bench) {
   RunSteps(bench, m, peg.Task(m), start);
 }
 BENCHMARK(BM_FreeStep_PegInHole);
+
+// The Franka Panda (7 joints) sliding a 5 cm cube 2 mm on a block, panda_joint2 starting 0.05
+// rad from its limit, so that the null-space motion acts at every step; the argument is
+// null_space_gain (0: off, the plain damped least squares of a 6-joint arm).
+void BM_HeldStep_PandaCube(benchmark::State& bench) {
+  int joint = -1;
+  const T::PandaOnTable s = T::PandaNearALimit(0.05, &joint);
+  ControllerParams p;
+  p.null_space_gain = static_cast<double>(bench.range(0));
+  const ControllerModel m = s.Model(p);
+  MotionState start;
+  start.q = s.q_start;
+  start.X_WA = s.X_WA_start;
+  RunSteps(bench, m, s.Slide(m, 0.002), start);
+}
+BENCHMARK(BM_HeldStep_PandaCube)->Arg(4)->Arg(0);
+
+// The null-space step alone (NullSpaceStep: FK + Jacobian, eigenvalues, damped inverse, the
+// projection), at the Panda's start above.
+void BM_HeldStepPart_NullSpace(benchmark::State& bench) {
+  int joint = -1;
+  const T::PandaOnTable s = T::PandaNearALimit(0.05, &joint);
+  const ControllerModel m = s.Model();
+  ControllerWorkspace ws(m);
+  Eigen::VectorXd dq(7), q = s.q_start;
+  for (auto _ : bench) {
+    q[6] += 1e-12;  // a new configuration each time: no cached Jacobian
+    benchmark::DoNotOptimize(NullSpaceStep(m, ws, q, &dq));
+  }
+}
+BENCHMARK(BM_HeldStepPart_NullSpace);
 
 // The parts of the held step, on the recorded states.
 void BM_HeldStepPart_Contacts(benchmark::State& bench) {

@@ -565,6 +565,14 @@ TEST(ScenarioModelsErrors, ControllerValuesAreCheckedAtTheirKey) {
                                                         "  relaxation_rest_length: 2e-5\n")),
                    ErrorCode::kInvalidArgument,
                    HasSubstr("inline.yaml:7: controller: break_distance (not given"));
+  // The redundant arm's null-space gain: 0 is off, below 0 an error.
+  EXPECT_CFV_ERROR(BuildScenarioModels(Parse(kMinimal + "controller:\n  null_space_gain: -1\n")),
+                   ErrorCode::kInvalidArgument,
+                   HasSubstr("inline.yaml:8: controller.null_space_gain: expected a finite value "
+                             ">= 0, got -1"));
+  const ScenarioModels off =
+      BuildScenarioModels(Parse(kMinimal + "controller:\n  null_space_gain: 0\n"));
+  EXPECT_EQ(off.free->params().null_space_gain, 0.0);
 }
 
 }  // namespace

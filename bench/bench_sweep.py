@@ -16,7 +16,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO = os.path.join(HERE, "..", "data", "scenarios", "test", "sweep.yaml")
-GRID = ["--x=-0.1:0.1:4", "--y=0.75:0.9:4"]  # "=" lets a range start with a minus
+GRID = ["--x=-0.1:0.1:8", "--y=0.75:0.9:8"]  # 64 placements within reach ("=": a minus)
 
 
 def sweep(workers):

@@ -448,6 +448,34 @@ void TwoRoots(double A, double B, double C, double R, Angle roots[2]) {
   }
 }
 
+// Both families' q1: the two roots of A cos q1 + B sin q1 = C that keep u . T1(q1)^-1 W =
+// u . W0 (W: the goal's point X_goal * p_tip_W, fixed by the joints after 3 (family A) or on
+// axes 5 and 6 (family B)). False, with *singular set when the goal is at a singularity, when
+// there are no two distinct roots (W on axis 1, the roots merging, or out of reach).
+bool ShoulderRoots(const ClosedFormGeometry& g, const Vector3d& W, double sing_tol, Angle q1s[2],
+                   bool* singular) {
+  const auto& w = g.w;
+  const Vector3d& u = w[1];
+  const double L = g.scale;
+  const Vector3d d = W - g.r[0];
+  const double k01 = w[0].dot(u);
+  const double A1 = (u - k01 * w[0]).dot(d);
+  const double B1 = w[0].cross(u).dot(d);
+  const double C1 = g.c - u.dot(g.r[0]) - k01 * w[0].dot(d);
+  const double R1 = std::hypot(A1, B1);
+  if (R1 < sing_tol * L) {
+    *singular = std::abs(C1) < sing_tol * L;  // on axis 1: any q1 would do
+    return false;
+  }
+  if (std::abs(C1) > R1 * (1.0 + sing_tol)) return false;  // lateral offset out of reach
+  if (std::abs(C1) > R1 * (1.0 - sing_tol)) {
+    *singular = true;  // the two shoulder roots merge
+    return false;
+  }
+  TwoRoots(A1, B1, C1, R1, q1s);
+  return true;
+}
+
 // Up to 8 candidate joint vectors of the closed form for the tip goal (steps 1-5 above). Sets
 // *singular when some branch was dropped at a singularity. One function on purpose: the steps
 // nest (2 shoulders x 2 elbows x 2 wrists) and share a dozen quantities computed once per goal;
@@ -462,23 +490,9 @@ int ClosedFormBranches(const ClosedFormGeometry& g, const Pose& X_goal, double s
   const Vector3d W = X_goal * g.p_tip_W;
 
   // Step 2: q1.
-  const Vector3d d = W - r[0];
-  const double k01 = w[0].dot(u);
-  const double A1 = (u - k01 * w[0]).dot(d);
-  const double B1 = w[0].cross(u).dot(d);
-  const double C1 = g.c - u.dot(r[0]) - k01 * w[0].dot(d);
-  const double R1 = std::hypot(A1, B1);
-  if (R1 < sing_tol * L) {
-    *singular = std::abs(C1) < sing_tol * L;  // on axis 1: any q1 would do
-    return 0;
-  }
-  if (std::abs(C1) > R1 * (1.0 + sing_tol)) return 0;  // lateral offset out of reach
-  if (std::abs(C1) > R1 * (1.0 - sing_tol)) {
-    *singular = true;  // the two shoulder roots merge
-    return 0;
-  }
   Angle q1s[2];
-  TwoRoots(A1, B1, C1, R1, q1s);
+  if (!ShoulderRoots(g, W, sing_tol, q1s, singular)) return 0;
+  const Vector3d d = W - r[0];
 
   const double aa = g.a.squaredNorm();
   const double vv = g.v.squaredNorm();
@@ -570,23 +584,8 @@ int ParallelAxesBranches(const ClosedFormGeometry& g, const Pose& X_goal, double
   const Vector3d W = X_goal * g.p_tip_W;
 
   // Step 1: q1, as in family A.
-  const Vector3d d = W - r[0];
-  const double k01 = w[0].dot(u);
-  const double A1 = (u - k01 * w[0]).dot(d);
-  const double B1 = w[0].cross(u).dot(d);
-  const double C1 = g.c - u.dot(r[0]) - k01 * w[0].dot(d);
-  const double R1 = std::hypot(A1, B1);
-  if (R1 < sing_tol * L) {
-    *singular = std::abs(C1) < sing_tol * L;  // on axis 1: any q1 would do
-    return 0;
-  }
-  if (std::abs(C1) > R1 * (1.0 + sing_tol)) return 0;  // out of reach
-  if (std::abs(C1) > R1 * (1.0 - sing_tol)) {
-    *singular = true;  // the two shoulder roots merge
-    return 0;
-  }
   Angle q1s[2];
-  TwoRoots(A1, B1, C1, R1, q1s);
+  if (!ShoulderRoots(g, W, sing_tol, q1s, singular)) return 0;
 
   const double R5 = std::hypot(g.A5, g.B5);
   const double aa = g.a.squaredNorm();

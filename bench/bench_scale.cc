@@ -6,7 +6,7 @@
 // once (a run takes minutes): build/bench/bench_scale
 #include <algorithm>
 #include <memory>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,14 +28,34 @@ std::filesystem::path ScenarioPath() {
   return RepositoryDataDir() / "scenarios" / "scale" / "agh_8gon_auto1000.yaml";
 }
 
-// The scenario with its graph, generated once for the verification benchmarks.
-const verify::LoadedScenario& Loaded() {
-  static const std::unique_ptr<verify::LoadedScenario> loaded = [] {
-    std::ostringstream log;
-    return std::make_unique<verify::LoadedScenario>(
-        verify::LoadScenarioForVerification(ScenarioPath(), log));
+// The scenario and its models, read once; its graph, generated once: by BM_Scale_Generate when
+// it runs (the graph it timed), else on the first verification benchmark's demand.
+struct Scale {
+  scenario::Scenario scenario;
+  scenario::ScenarioModels models;
+  std::optional<graph::ContactStateGraph> graph;
+};
+
+Scale& Loaded() {
+  static Scale scale = [] {
+    Scale s;
+    s.scenario = scenario::LoadScenario(ScenarioPath());
+    s.models = scenario::BuildScenarioModels(s.scenario);
+    return s;
   }();
-  return *loaded;
+  return scale;
+}
+
+graph::GenerationOptions GenerationOptions(const Scale& s) {
+  graph::GenerationOptions o = verify::GenerationOptionsOf(s.scenario);
+  o.threads = kThreads;
+  return o;
+}
+
+const graph::ContactStateGraph& Graph() {
+  Scale& s = Loaded();
+  if (!s.graph) s.graph = graph::GenerateGraph(*s.models.free, GenerationOptions(s));
+  return *s.graph;
 }
 
 double Median(std::vector<double> v) {
@@ -45,15 +65,15 @@ double Median(std::vector<double> v) {
 }
 
 void BM_Scale_Generate(benchmark::State& state) {
-  const verify::LoadedScenario& l = Loaded();  // the models (its graph is not used here)
-  graph::GenerationOptions o = verify::GenerationOptionsOf(l.scenario);
-  o.threads = kThreads;
+  Scale& l = Loaded();
+  const graph::GenerationOptions o = GenerationOptions(l);
   graph::ContactStateGraph g;
   graph::GenerationStats s;
   for (auto _ : state) {
     g = graph::GenerateGraph(*l.models.free, o, &s);
     benchmark::DoNotOptimize(g.nodes.data());
   }
+  if (!l.graph) l.graph = g;  // the verification benchmarks verify this graph
   state.counters["nodes"] = static_cast<double>(g.nodes.size());
   state.counters["arcs"] = static_cast<double>(g.arcs.size());
   state.counters["seeds_settled"] = s.seeds_settled;
@@ -64,8 +84,9 @@ void BM_Scale_Generate(benchmark::State& state) {
 }
 
 void BM_Scale_Verify(benchmark::State& state, verify::Mode mode) {
-  const verify::LoadedScenario& l = Loaded();
-  const verify::Problem problem = l.problem();
+  const Scale& l = Loaded();
+  const graph::ContactStateGraph& g = Graph();
+  const verify::Problem problem{l.models.held.get(), l.models.free.get(), &g};
   verify::VerifyOptions o = verify::VerifyOptionsOf(l.scenario.verify);
   o.mode = mode;
   o.threads = kThreads;
@@ -91,8 +112,8 @@ void BM_Scale_Verify(benchmark::State& state, verify::Mode mode) {
     benchmark::DoNotOptimize(r.reachable_nodes.data());
   }
   const double n = static_cast<double>(state.iterations());
-  const double arcs = static_cast<double>(l.graph.arcs.size());
-  state.counters["nodes"] = static_cast<double>(l.graph.nodes.size());
+  const double arcs = static_cast<double>(g.arcs.size());
+  state.counters["nodes"] = static_cast<double>(g.nodes.size());
   state.counters["arcs"] = arcs;
   state.counters["ms_per_arc"] = 1e3 * seconds / n / std::max(1.0, arcs);
   state.counters["arcs_checked"] = arcs_checked / n;

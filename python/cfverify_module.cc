@@ -103,8 +103,16 @@ Eigen::MatrixXd Rows(const std::vector<VectorXd>& rows, int n) {
 
 // ---- Robot ----
 
+// The immutable model and one workspace for it: the calls below hold the GIL, so one Python
+// object's calls never overlap, and the workspace (KDL solvers, buffers) is built once, not per
+// call.
 struct Robot {
+  explicit Robot(robot::RobotModel m)
+      : model(std::make_shared<const robot::RobotModel>(std::move(m))),
+        ws(std::make_shared<robot::RobotWorkspace>(*model)) {}
+
   std::shared_ptr<const robot::RobotModel> model;
+  std::shared_ptr<robot::RobotWorkspace> ws;
 
   static Robot Load(const std::filesystem::path& urdf, const std::string& base,
                     const std::string& tip, const std::vector<std::filesystem::path>& packages) {
@@ -112,27 +120,22 @@ struct Robot {
     o.base_link = base;
     o.tip_link = tip;
     o.package_paths = packages;
-    return {std::make_shared<const robot::RobotModel>(robot::RobotModel::FromUrdfFile(urdf, o))};
+    return Robot(robot::RobotModel::FromUrdfFile(urdf, o));
   }
   std::vector<std::string> JointNames() const {
     std::vector<std::string> names;
     for (const auto& j : model->joints()) names.push_back(j.name);
     return names;
   }
-  Matrix4 Fk(const VectorXd& q) const {
-    robot::RobotWorkspace ws(*model);
-    return ToMatrix(robot::ForwardKinematics(*model, ws, q));
-  }
+  Matrix4 Fk(const VectorXd& q) const { return ToMatrix(robot::ForwardKinematics(*model, *ws, q)); }
   Eigen::MatrixXd Jacobian(const VectorXd& q) const {
-    robot::RobotWorkspace ws(*model);
     robot::Jacobian6Xd J;
-    robot::ComputeJacobian(*model, ws, q, Pose::Identity(), &J);
+    robot::ComputeJacobian(*model, *ws, q, Pose::Identity(), &J);
     return J;
   }
   py::tuple Ik(const Matrix4& X, bool all, std::uint64_t seed) const {
-    robot::RobotWorkspace ws(*model);
     std::mt19937_64 rng(seed);
-    robot::IkResult r = robot::SolveIk(*model, ws, ToPose(X, "pose"), rng);
+    robot::IkResult r = robot::SolveIk(*model, *ws, ToPose(X, "pose"), rng);
     if (!all && !r.solutions.empty()) {
       const int k = robot::NearestSolution(r.solutions, VectorXd::Zero(model->num_joints()));
       r.solutions = {r.solutions[k]};
@@ -177,6 +180,12 @@ struct Result {
   std::shared_ptr<const Models> models;
   std::shared_ptr<const Graph> graph;
   verify::VerifyResult result;
+  std::shared_ptr<const nlohmann::json> json;  // result.json's document, made once
+
+  const nlohmann::json& Json() {
+    if (!json) json = std::make_shared<const nlohmann::json>(verify::ResultToJson(result));
+    return *json;
+  }
 
   verify::Problem Problem() const {
     return {models->models.held.get(), models->models.free.get(), &graph->graph};
@@ -276,7 +285,7 @@ class Scenario {
       throw Error(ErrorCode::kInvalidScenario,
                   StrCat(spec_.file.string(), ": the scenario has no 'robot' section"));
     }
-    return {std::make_shared<const robot::RobotModel>(*m->models.robot)};
+    return Robot(*m->models.robot);
   }
 
   // The B-rep of part "a" or "b" as `cfverify mesh --json` prints it.
@@ -334,7 +343,7 @@ class Scenario {
     if (mode) o.mode = verify::ParseMode(*mode);
     if (seed) o.seed = *seed;
     if (samples) o.samples = *samples;
-    Result r{m, g, {}};
+    Result r{m, g, {}, nullptr};
     {
       py::gil_scoped_release release;
       r.result = verify::Verify(r.Problem(), o);
@@ -455,12 +464,10 @@ PYBIND11_MODULE(_cfverify, m) {
 
   py::class_<Result>(m, "VerifyResult", "A verification's result (docs/verification.md).")
       .def(
-          "to_json", [](const Result& r) { return ToPython(verify::ResultToJson(r.result)); },
+          "to_json", [](Result& r) { return ToPython(r.Json()); },
           "result.json's document (cfverify.result/1) as a dict: counts, reasons, nodes, "
           "arcs, the reachable subgraph.")
-      .def_property_readonly(
-          "counts",
-          [](const Result& r) { return ToPython(verify::ResultToJson(r.result)["counts"]); })
+      .def_property_readonly("counts", [](Result& r) { return ToPython(r.Json()["counts"]); })
       .def_property_readonly("reachable_nodes",
                              [](const Result& r) { return r.result.reachable_nodes; })
       .def_property_readonly("feasible_nodes",

@@ -25,6 +25,7 @@ using testing::Kuka361;
 using testing::RandomJointVector;
 using testing::ReadFile;
 using testing::ReplaceOnce;
+using testing::RoundTripsFound;
 
 using testing::CheckSolutions;
 using testing::Contains;
@@ -271,17 +272,7 @@ TEST(ClosedFormIk, DetectedFromGeometryNotFromNames) {
   const RobotModel m = RobotModel::FromUrdfString(urdf, ".", options);
   ASSERT_EQ(m.ik_kind(), IkKind::kClosedForm) << m.ik_reason();
   EXPECT_NE(urdf, ReadFile(testing::Kr16Urdf()));
-  RobotWorkspace ws(m);
-  std::mt19937_64 rng(9), ik_rng(10);
-  int found = 0;
-  for (int sample = 0; sample < 200; ++sample) {
-    const Eigen::VectorXd q = RandomJointVector(m, rng);
-    const Pose X = ForwardKinematics(m, ws, q);
-    const IkResult result = SolveIk(m, ws, X, ik_rng);
-    CheckSolutions(m, ws, X, result);
-    found += Contains(result.solutions, q) ? 1 : 0;
-  }
-  EXPECT_GE(found, 199);
+  EXPECT_GE(RoundTripsFound(m, 200, 9), 199);
 }
 
 TEST(NumericalIk, SolvesAChainWithoutClosedForm) {

@@ -24,6 +24,7 @@ using ::testing::HasSubstr;
 using testing::RandomJointVector;
 using testing::ReadFile;
 using testing::ReplaceOnce;
+using testing::RoundTripsFound;
 using testing::SmallestSingularValue;
 using testing::Ur5e;
 
@@ -204,17 +205,7 @@ TEST(UrClosedForm, DetectedFromGeometryNotFromNames) {
   ASSERT_EQ(m.ik_kind(), IkKind::kClosedForm) << m.ik_reason();
   EXPECT_EQ(m.closed_form_info().family, ClosedFormFamily::kParallelMiddleAxes);
   EXPECT_NEAR(m.closed_form_info().shoulder_offset, 0.05, 1e-9);
-  RobotWorkspace ws(m);
-  std::mt19937_64 rng(9), ik_rng(10);
-  int found = 0;
-  for (int sample = 0; sample < 200; ++sample) {
-    const Eigen::VectorXd q = RandomJointVector(m, rng);
-    const Pose X = ForwardKinematics(m, ws, q);
-    const IkResult result = SolveIk(m, ws, X, ik_rng);
-    CheckSolutions(m, ws, X, result);
-    found += Contains(result.solutions, q) ? 1 : 0;
-  }
-  EXPECT_GE(found, 199);
+  EXPECT_GE(RoundTripsFound(m, 200, 9), 199);
 }
 
 TEST(UrClosedForm, AxesFiveAndSixApartFallBackToNumerical) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -126,6 +127,23 @@ inline PoseError CheckSolutions(const RobotModel& model, RobotWorkspace& ws, con
     worst.orientation = std::max(worst.orientation, e.orientation);
   }
   return worst;
+}
+
+// Random joint vectors within the limits -> FK -> IK, `samples` times (generators seeded with
+// `seed` and seed + 1): every result checked by CheckSolutions; returns how many times the
+// original joint vector was among the solutions.
+inline int RoundTripsFound(const RobotModel& model, int samples, std::uint64_t seed) {
+  RobotWorkspace ws(model);
+  std::mt19937_64 rng(seed), ik_rng(seed + 1);
+  int found = 0;
+  for (int sample = 0; sample < samples; ++sample) {
+    const Eigen::VectorXd q = RandomJointVector(model, rng);
+    const Pose X = ForwardKinematics(model, ws, q);
+    const IkResult result = SolveIk(model, ws, X, ik_rng);
+    CheckSolutions(model, ws, X, result);
+    found += Contains(result.solutions, q) ? 1 : 0;
+  }
+  return found;
 }
 
 inline double SmallestSingularValue(const RobotModel& model, RobotWorkspace& ws,

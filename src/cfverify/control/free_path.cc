@@ -112,6 +112,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
   };
 
   double distance = 0.0;
+  double next_bound = 0.0;  // the longest step the last one suggests (0: none yet)
   if (!check(&distance)) return res;
   for (const Pose& X_WA_goal : X_WA_waypoints) {
     const Pose X_WC_goal = X_WA_goal * X_AC;
@@ -126,12 +127,16 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
         return res;
       }
       // No point of A moves farther than B is beyond the contact tolerance (at least
-      // max_step), and no joint farther than kMaxJointStep: halve until both hold.
+      // max_step), and no joint farther than kMaxJointStep: halve until both hold. The first
+      // try is no longer than the last step scaled to 0.9 kMaxJointStep by its largest joint
+      // step (at most doubled), so that where the joint limit binds one solve fits.
       double bound = std::max(m.max_step(), 0.9 * (distance - P.contact_tolerance));
+      if (next_bound > 0.0) bound = std::min(bound, next_bound);
       std::optional<VectorXd> next;
       while (true) {
         const double f = std::min(1.0, bound / remaining);
         next = SolveNear(m, ws, q, Interpolate(X_WC, X_WC_goal, f));
+        ++res.solves;
         if (next && (*next - q).lpNorm<Eigen::Infinity>() <= kMaxJointStep) {
           const Pose X_WC_next = arm.PoseOfA(*ws.robot_ws, *next) * X_AC;
           if (DisplacementBound(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;
@@ -143,6 +148,8 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
           return res;
         }
       }
+      const double jump = (*next - q).lpNorm<Eigen::Infinity>();
+      next_bound = bound * (jump > 0.45 * kMaxJointStep ? 0.9 * kMaxJointStep / jump : 2.0);
       q = *next;
       ++res.steps;
       if (!check(&distance)) return res;

@@ -6,7 +6,10 @@
 // joint vector (so the arm keeps its branch), and every state is checked as a controller step
 // checks it, with "no contact with B" as the CF. The step adapts to the clearance: no point of
 // A moves more than the distance to B beyond the contact tolerance (at least max_step), and no
-// joint more than kMaxJointStep (controller.h), so no contact is skipped. No randomness.
+// joint more than kMaxJointStep (controller.h), so no contact is skipped. A step first tries
+// the length the step before suggests (scaled by its largest joint step), so that where the
+// joint limit binds (a turn far from B) it does not start from the clearance and halve down
+// every time. No randomness.
 
 #include <string>
 #include <vector>
@@ -22,6 +25,7 @@ struct FreePathResult {
   MotionStatus status = MotionStatus::kSuccess;
   std::string message;
   int steps = 0;
+  int solves = 0;  // Newton solves tried (a step halves its length until one fits)
   // Every evaluated state (phase `phase`, CF empty), from q_start to the last waypoint.
   std::vector<TrajectoryPoint> trajectory;
   bool ok() const { return status == MotionStatus::kSuccess; }

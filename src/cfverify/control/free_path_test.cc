@@ -70,6 +70,36 @@ TEST(FreePath, StopsAtTheFirstContact) {
   EXPECT_LT(last.translation().z() - 0.05 - 0.6, 5 * tol);
 }
 
+// A half turn about the vertical, 5 cm above the table: the joint step limits every step, not
+// the clearance. The path ends at the waypoint with no joint jump, and each step takes about
+// one Newton solve (the step starts from the length the last one suggests instead of halving
+// down from the clearance every time: 11 solves a step before).
+TEST(FreePath, TurnsFarFromBWithAboutOneSolveAStep) {
+  const ControllerModel m = Held(HeldTable());
+  const HeldPart& arm = *m.held();
+  const Pose start = DownAt({0.1, 0.85, 0.71});
+  const Eigen::VectorXd q0 =
+      testing::SolveHeld(arm.robot(), start, arm.X_tip_A(), testing::KukaReference());
+  Pose turned = start;
+  turned.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ()).toRotationMatrix() * start.linear();
+  ControllerWorkspace ws(m);
+  const FreePathResult r = RunFreePath(m, ws, q0, {turned}, 0, 100000);
+  ASSERT_TRUE(r.ok()) << r.message;
+  robot::RobotWorkspace rws(arm.robot());
+  const Pose end = arm.PoseOfA(rws, r.trajectory.back().q);
+  EXPECT_LT(Eigen::AngleAxisd(end.linear().transpose() * turned.linear()).angle(), 1e-6);
+  double joint_travel = 0.0;
+  for (size_t i = 1; i < r.trajectory.size(); ++i) {
+    const double jump = (r.trajectory[i].q - r.trajectory[i - 1].q).cwiseAbs().maxCoeff();
+    ASSERT_LE(jump, kMaxJointStep) << i;
+    joint_travel += jump;
+  }
+  EXPECT_GT(joint_travel, 1.5);  // the wrist turns by about pi / 2: the joint limit binds
+  EXPECT_GE(r.steps, joint_travel / kMaxJointStep);
+  EXPECT_LT(r.solves, 1.2 * r.steps);
+}
+
 TEST(FreePath, RejectsAFreeModel) {
   const ControllerModel free = Free(HeldTable());
   ControllerWorkspace ws(free);

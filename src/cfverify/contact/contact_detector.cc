@@ -3,7 +3,9 @@
 // The query runs in B's frame:
 //   1. broad phase: A's element tree, in A's frame with its boxes moved to B's frame as it
 //      goes (grown by the tolerance), against the tree of B's element boxes, gives candidate
-//      element pairs; only the elements of A it reaches are transformed;
+//      element pairs; only the elements of A it reaches are transformed. With reuse, the
+//      pairs of an earlier query at a larger growth stand in for the trees while A stays
+//      within the skin of where that query saw it;
 //   2. touching: each candidate pair is tested by a rule for its pair of element kinds (a
 //      table of functions, one per kind pair); a contact is credited to the lowest-dimensional
 //      elements that explain it (a vertex near a convex edge of a face touches the edge, not
@@ -32,7 +34,9 @@ void ContactDetector::Run(bool compute_distance) {
   r_.cf.pcs.clear();
   r_.ecs.clear();
   StartQuery();
-  if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
+  if (skin_ > 0.0) {
+    ReusedBroadPhase();
+  } else if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
     TransformA();
     BoxesA();
     BroadPhaseReference();
@@ -107,8 +111,8 @@ void ContactDetector::TransformFaceA(int f) const {
 }
 
 void ContactDetector::BoxA(int slot) const {
-  // A's element box in B's frame, grown by the tolerance (a face's outer loop bounds it).
-  const Vector3d grow = Vector3d::Constant(tol_);
+  // A's element box in B's frame, grown by grow_ (a face's outer loop bounds it).
+  const Vector3d grow = Vector3d::Constant(grow_);
   const ElementRef e = A_.SlotElement(slot);
   Eigen::AlignedBox3d box;
   switch (e.kind) {
@@ -174,7 +178,12 @@ void DetectContacts(const ContactGeometry& a, const ContactGeometry& b, const Po
   if (!std::isfinite(tol)) {
     throw Error(ErrorCode::kInvalidArgument, "contact tolerance must be finite");
   }
-  internal::ContactDetector(a, b, X_WA, X_WB, tol, workspace, result).Run(options.compute_distance);
+  if (!(options.reuse_skin >= 0.0) || !std::isfinite(options.reuse_skin)) {
+    throw Error(ErrorCode::kInvalidArgument, "contact reuse_skin must be finite and >= 0");
+  }
+  internal::ContactDetector(a, b, X_WA, X_WB, tol, workspace, result, internal::QueryPath::kAuto,
+                            options.reuse_skin)
+      .Run(options.compute_distance);
 }
 
 namespace internal {
@@ -182,7 +191,8 @@ void DetectContactsBy(QueryPath path, const ContactGeometry& a, const ContactGeo
                       const Pose& X_WA, const Pose& X_WB, const ContactOptions& options,
                       ContactWorkspace& workspace, ContactResult& result) {
   const double tol = options.tolerance > 0.0 ? options.tolerance : DefaultTolerance(a, b);
-  ContactDetector(a, b, X_WA, X_WB, tol, workspace, result, path).Run(options.compute_distance);
+  ContactDetector(a, b, X_WA, X_WB, tol, workspace, result, path, options.reuse_skin)
+      .Run(options.compute_distance);
 }
 }  // namespace internal
 

@@ -77,6 +77,13 @@ class ContactGeometry {
   const std::vector<int>& component_vertices() const { return component_vertices_; }
   // The piece a vertex belongs to: an index into component_vertices().
   int VertexComponent(int v) const { return vertex_component_[v]; }
+  // A sphere that holds every vertex (so every point) of the part, in its frame: the centre
+  // of the vertices' box and the largest distance of a vertex from it.
+  const Eigen::Vector3d& centre_P() const { return centre_P_; }
+  double radius() const { return radius_; }
+  // A number no other geometry built in this process has (a copy keeps it: same elements),
+  // so that what a workspace keeps of a query is never taken for another part's.
+  std::uint64_t id() const { return id_; }
 
  private:
   geometry::Polyhedron poly_;
@@ -95,6 +102,9 @@ class ContactGeometry {
   std::vector<std::vector<int>> face_edges_;     // sorted
   std::vector<int> component_vertices_;
   std::vector<int> vertex_component_;
+  Eigen::Vector3d centre_P_ = Eigen::Vector3d::Zero();
+  double radius_ = 0.0;
+  std::uint64_t id_ = 0;
 };
 
 inline bool ContactGeometry::InClosure(ElementRef inner, ElementRef outer) const {
@@ -144,6 +154,13 @@ struct ContactOptions {
   // When A and B are apart, also find the minimum distance and the closest elements (a
   // nearest-element search; skip it in loops that only need the contact set).
   bool compute_distance = true;
+  // Candidate reuse between queries (docs/contacts.md, "Candidate reuse"), for loops whose A
+  // moves a little from one query to the next: > 0 keeps in the workspace the element pairs
+  // whose boxes overlap when grown by tolerance + reuse_skin, and a later query of the same
+  // parts, tolerance and skin whose A lies within reuse_skin of that pose (no point of A
+  // farther) tests those pairs by the exact box test instead of traversing the trees. The
+  // results are those of a query without reuse.
+  double reuse_skin = 0.0;
 };
 
 // 1e-4 times the smaller part's bounding-box diagonal: 10 um for a 10 cm part.
@@ -213,6 +230,18 @@ struct ContactWorkspace {
   // (step, index) with step 0 for A's vertices, 1 for B's, 2 for A's edges, and the
   // distance found for them.
   std::vector<std::pair<std::array<int, 2>, double>> near_searches;
+  // Candidate reuse (ContactOptions::reuse_skin): two slots, so that two kinds of query (a
+  // controller's contact check and its neighbour list) can alternate on one workspace.
+  struct ReusedPairs {
+    std::uint64_t a = 0, b = 0;  // ContactGeometry::id() of A and B (0: empty slot)
+    double tolerance = 0.0, skin = 0.0;
+    Pose X_BA = Pose::Identity();  // A's pose in B's frame when the pairs were found
+    std::vector<std::pair<ElementRef, ElementRef>> pairs;
+    std::uint64_t last_use = 0;
+  };
+  std::array<ReusedPairs, 2> reused;
+  std::uint64_t reuse_clock = 0;
+  std::uint64_t reuse_builds = 0, reuse_hits = 0;  // statistics, for tests and benchmarks
 };
 
 // Finds every principal contact between A (at X_WA) and B (at X_WB) within the tolerance,

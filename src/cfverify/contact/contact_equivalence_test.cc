@@ -2,7 +2,8 @@
 // A moved and boxed, every vertex tested, one nearest-element search per vertex and edge) on
 // seeded random poses near contact: the same CF, ECs, penetration, distance and closest
 // elements, whichever path each step takes. Consecutive queries share a workspace and move A
-// a little or jump far, so that what a query leaves in the workspace is reused or stale.
+// a little or jump far, so that what a query leaves in the workspace is reused or stale; the
+// queries with candidate reuse (ContactOptions::reuse_skin) keep their pairs across them.
 #include <cmath>
 #include <map>
 #include <memory>
@@ -14,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "cfverify/common/data_dir.h"
+#include "cfverify/common/error.h"
 #include "cfverify/contact/detector_internal.h"
 #include "cfverify/geometry/triangle_mesh.h"
 
@@ -159,12 +161,14 @@ class ContactEquivalence : public ::testing::Test {
   // Runs `count` queries of a pair, each path with its own workspace kept from query to query,
   // and compares them with the reference. Offsets in tolerances: from touching to far apart or
   // deep in; with probability `small_steps` a query only nudges the previous pose.
-  static void Compare(const Pair& pair, int count, double small_steps, std::uint64_t seed) {
+  // Returns the reused queries' workspace, for its statistics.
+  static ContactWorkspace Compare(const Pair& pair, int count, double small_steps,
+                                  std::uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double tol = DefaultTolerance(*pair.a, *pair.b);
-    ContactWorkspace ws_ref, ws_auto, ws_sub;
-    ContactResult ref, got_auto, got_sub;
+    ContactWorkspace ws_ref, ws_auto, ws_sub, ws_reuse;
+    ContactResult ref, got_auto, got_sub, got_reuse;
     Pose X = NearContact(*pair.a, *pair.b, 0.0, rng);
     for (int i = 0; i < count; ++i) {
       if (u(rng) < small_steps) {
@@ -194,9 +198,18 @@ class ContactEquivalence : public ::testing::Test {
                                  ws_auto, got_auto);
       internal::DetectContactsBy(QueryPath::kSublinear, *pair.a, *pair.b, X_WB * X, X_WB, options,
                                  ws_sub, got_sub);
-      ASSERT_TRUE(Same(got_auto, ref)) << pair.name << " query " << i << " (auto)";
-      ASSERT_TRUE(Same(got_sub, ref)) << pair.name << " query " << i << " (sublinear)";
+      // Reuse with two skins on one workspace (its two slots), as a controller's contact
+      // check and neighbour list do, on either path.
+      ContactOptions reuse = options;
+      reuse.reuse_skin = (rng() % 2 == 0 ? 2.0 : 20.0) * tol;
+      internal::DetectContactsBy(rng() % 2 == 0 ? QueryPath::kAuto : QueryPath::kSublinear, *pair.a,
+                                 *pair.b, X_WB * X, X_WB, reuse, ws_reuse, got_reuse);
+      EXPECT_TRUE(Same(got_auto, ref)) << pair.name << " query " << i << " (auto)";
+      EXPECT_TRUE(Same(got_sub, ref)) << pair.name << " query " << i << " (sublinear)";
+      EXPECT_TRUE(Same(got_reuse, ref)) << pair.name << " query " << i << " (reuse)";
+      if (::testing::Test::HasFailure()) break;
     }
+    return ws_reuse;
   }
 
   static std::map<std::string, std::unique_ptr<ContactGeometry>>* parts_;
@@ -210,7 +223,52 @@ TEST_F(ContactEquivalence, SameAnswersOnJumpsBetweenPosesNearContact) {
 
 TEST_F(ContactEquivalence, SameAnswersOnSmallStepsAndJumps) {
   std::uint64_t seed = 100;
-  for (const Pair& pair : Pairs()) Compare(pair, 400, 0.8, seed++);
+  for (const Pair& pair : Pairs()) {
+    const ContactWorkspace ws = Compare(pair, 400, 0.8, seed++);
+    // Nudges of a few tolerances stay within a skin of 20 tolerances for several queries,
+    // so most queries reuse pairs (and a jump always rebuilds them).
+    EXPECT_GT(ws.reuse_hits, 100u) << pair.name;
+    EXPECT_GT(ws.reuse_builds, 40u) << pair.name;
+  }
+}
+
+TEST_F(ContactEquivalence, ReusedPairsAreNeverTakenForAnotherPartsOrTolerance) {
+  // One workspace, queries with reuse on random pairs of parts (and on copies of a part, which
+  // are the same elements) at random tolerances: each answer is the reference's.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<Pair> pairs = Pairs();
+  const ContactGeometry peg_copy = *(*parts_)["4gon_peg"];
+  ContactWorkspace shared, own;
+  ContactResult got, ref;
+  for (int i = 0; i < 600; ++i) {
+    Pair pair = pairs[rng() % pairs.size()];
+    if (pair.a == (*parts_)["4gon_peg"].get() && rng() % 2 == 0) pair.a = &peg_copy;
+    const double tol = DefaultTolerance(*pair.a, *pair.b);
+    const Pose X = NearContact(*pair.a, *pair.b, (rng() % 3) * tol, rng);
+    ContactOptions options;
+    options.tolerance = rng() % 2 == 0 ? tol : 2.0 * tol;
+    options.reuse_skin = 5.0 * tol;
+    internal::DetectContactsBy(QueryPath::kAuto, *pair.a, *pair.b, X, Pose::Identity(), options,
+                               shared, got);
+    options.reuse_skin = 0.0;
+    internal::DetectContactsBy(QueryPath::kReference, *pair.a, *pair.b, X, Pose::Identity(),
+                               options, own, ref);
+    ASSERT_TRUE(Same(got, ref)) << pair.name << " query " << i;
+  }
+}
+
+TEST_F(ContactEquivalence, AQueryWithABadSkinIsRefused) {
+  const ContactGeometry& a = *(*parts_)["cube"];
+  const ContactGeometry& b = *(*parts_)["corner"];
+  ContactWorkspace ws;
+  ContactResult r;
+  for (const double skin : {-1e-3, std::nan(""), HUGE_VAL}) {
+    ContactOptions options;
+    options.reuse_skin = skin;
+    EXPECT_THROW(DetectContacts(a, b, Pose::Identity(), Pose::Identity(), options, ws, r), Error)
+        << skin;
+  }
 }
 
 TEST_F(ContactEquivalence, OneWorkspaceAcrossPairsOfPartsGivesTheSameAnswers) {

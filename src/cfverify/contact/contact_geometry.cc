@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <atomic>
 #include <numeric>
 
 #include "cfverify/contact/contact_detector.h"
@@ -14,6 +15,15 @@ ContactGeometry::ContactGeometry(Polyhedron poly)
   const auto& V = poly_.vertices();
   const auto& E = poly_.edges();
   const auto& F = poly_.faces();
+
+  static std::atomic<std::uint64_t> next_id{1};
+  id_ = next_id.fetch_add(1, std::memory_order_relaxed);
+
+  // The bounding sphere: the vertices' box centre and the farthest vertex from it.
+  Eigen::AlignedBox3d all;
+  for (const auto& v : V) all.extend(v.p_P);
+  if (!V.empty()) centre_P_ = all.center();
+  for (const auto& v : V) radius_ = std::max(radius_, (v.p_P - centre_P_).norm());
 
   // Each face's boundary as 2-D segments, with the convexity of the edge they lie on.
   face_segments_.resize(F.size());
@@ -170,6 +180,7 @@ void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& 
     }
   }
   near_searches.reserve(64 + n);
+  for (ReusedPairs& r : reused) r.pairs.reserve(8 * n);
 }
 
 double DefaultTolerance(const ContactGeometry& a, const ContactGeometry& b) {

@@ -46,7 +46,8 @@ void ContactDetector::AddCandidates(int item_a, int item_b) {
                   [&](ElementRef a, ElementRef b) {
                     const auto& box_a = boxA(A_.ElementSlot(a.kind, a.index));
                     const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];
-                    if (geometry::BoxesOverlap(box_a, box_b) && !SeparatedByFacePlane(a, b)) {
+                    if (geometry::BoxesOverlap(box_a, box_b) &&
+                        (all_overlapping_ || !SeparatedByFacePlane(a, b))) {
                       ws_.candidates.emplace_back(a, b);
                     }
                   });
@@ -59,7 +60,7 @@ void ContactDetector::BroadPhase() {
   // path, whose exact boxes overlap; only their order differs.
   ws_.candidates.clear();
   A_.element_tree().QueryPairsMoved(
-      B_.element_tree(), [&](const Eigen::AlignedBox3d& box) { return MovedBoxA(box, tol_); },
+      B_.element_tree(), [&](const Eigen::AlignedBox3d& box) { return MovedBoxA(box, grow_); },
       [&](int item_a, int item_b, const Eigen::AlignedBox3d& box_b) {
         if (geometry::BoxesOverlap(boxA(A_.TreeItemSlot(item_a)), box_b)) {
           AddCandidates(item_a, item_b);
@@ -71,6 +72,66 @@ void ContactDetector::BroadPhaseReference() {
   ws_.candidates.clear();
   A_.element_tree().QueryPairs(ws_.tree_A_B, B_.element_tree(),
                                [&](int item_a, int item_b) { AddCandidates(item_a, item_b); });
+}
+
+bool ContactDetector::WithinSkin(const Pose& X_BA_then) const {
+  // A point p of A moves by (R - R0)(p - c) + (X c - X0 c), with c the centre of A's sphere:
+  // at most |X c - X0 c| + |R - R0| r, where |R - R0| = |R0^T R - I| = sqrt(3 - trace(R0^T R)).
+  const Vector3d& c = A_.centre_P();
+  const double centre = (X_BA_ * c - X_BA_then * c).norm();
+  const double trace = (X_BA_then.linear().transpose() * X_BA_.linear()).trace();
+  const double turn = std::sqrt(std::max(0.0, 3.0 - trace));
+  const double bound = centre + turn * A_.radius();
+  // The margin covers the rounding of the moved vertices and of the bound itself.
+  const double margin = 1e-12 * (X_BA_.translation().norm() + c.norm() + A_.radius()) + 1e-15;
+  return bound + margin <= skin_;
+}
+
+void ContactDetector::ReusedBroadPhase() {
+  auto& slots = ws_.reused;
+  ContactWorkspace::ReusedPairs* slot = nullptr;
+  for (auto& r : slots) {
+    if (r.a == A_.id() && r.b == B_.id() && r.tolerance == tol_ && r.skin == skin_) slot = &r;
+  }
+  if (slot != nullptr && WithinSkin(slot->X_BA)) {
+    ++ws_.reuse_hits;
+  } else {
+    if (slot == nullptr) {
+      slot = slots[0].last_use <= slots[1].last_use ? &slots[0] : &slots[1];
+    }
+    // Every pair whose boxes overlap grown by tol + skin: while no point of A moves farther
+    // than the skin, each pair whose boxes overlap grown by tol is among them.
+    grow_ = tol_ + skin_;
+    all_overlapping_ = true;
+    if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
+      TransformA();
+      BoxesA();
+      BroadPhaseReference();
+    } else {
+      BroadPhase();
+    }
+    grow_ = tol_;
+    all_overlapping_ = false;
+    slot->a = A_.id();
+    slot->b = B_.id();
+    slot->tolerance = tol_;
+    slot->skin = skin_;
+    slot->X_BA = X_BA_;
+    slot->pairs.swap(ws_.candidates);
+    ++ws_.reuse_builds;
+    StartQuery();  // a new epoch: A's boxes are grown by the tolerance again
+  }
+  slot->last_use = ++ws_.reuse_clock;
+  // The exact test of the broad phase (BoxA's box against B's, then the face planes).
+  const auto& boxes_B = B_.element_boxes_P();
+  ws_.candidates.clear();
+  for (const auto& [a, b] : slot->pairs) {
+    if (geometry::BoxesOverlap(boxA(A_.ElementSlot(a.kind, a.index)),
+                               boxes_B[B_.ElementSlot(b.kind, b.index)]) &&
+        !SeparatedByFacePlane(a, b)) {
+      ws_.candidates.emplace_back(a, b);
+    }
+  }
 }
 
 // The touching rule of each pair of element kinds (docs/contacts.md, "touching"), A's kind

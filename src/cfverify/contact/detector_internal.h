@@ -95,7 +95,7 @@ class ContactDetector {
  public:
   ContactDetector(const ContactGeometry& a, const ContactGeometry& b, const Pose& X_WA,
                   const Pose& X_WB, double tol, ContactWorkspace& ws, ContactResult& result,
-                  QueryPath path = QueryPath::kAuto)
+                  QueryPath path = QueryPath::kAuto, double reuse_skin = 0.0)
       : A_(a),
         B_(b),
         X_WB_(X_WB),
@@ -103,6 +103,8 @@ class ContactDetector {
         X_AB_(X_BA_.inverse()),
         abs_R_BA_(X_BA_.linear().cwiseAbs()),
         tol_(tol),
+        grow_(tol),
+        skin_(reuse_skin),
         path_(path),
         ws_(ws),
         r_(result) {}
@@ -134,7 +136,8 @@ class ContactDetector {
     return ws_.offset_A_B[f];
   }
   void TransformFaceA(int f) const;
-  // The box of A's element at `slot`, in B's frame, grown by the tolerance.
+  // The box of A's element at `slot`, in B's frame, grown by grow_ (the tolerance, but for
+  // the broad phase that finds the pairs to reuse).
   const Eigen::AlignedBox3d& boxA(int slot) const {
     if (ws_.boxes_A_B_stamp[slot] != ws_.epoch) BoxA(slot);
     return ws_.boxes_A_B[slot];
@@ -172,6 +175,12 @@ class ContactDetector {
   void AddCandidates(int item_a, int item_b);
   void BroadPhase();
   void BroadPhaseReference();
+  // The broad phase with candidate reuse (skin_ > 0): the reused pairs of a slot that matches
+  // and whose pose A has not left by more than the skin, else those of a new broad phase at
+  // tol + skin; the candidates are those of the pairs that pass the exact box test.
+  void ReusedBroadPhase();
+  // Whether no point of A at X_BA_ lies farther than the skin from where it was at X_BA_then.
+  bool WithinSkin(const Pose& X_BA_then) const;
   void Touching();
   void Principal();
   void ElementaryContacts();
@@ -235,6 +244,9 @@ class ContactDetector {
   const Pose X_AB_;
   const Eigen::Matrix3d abs_R_BA_;
   const double tol_;
+  double grow_;  // what A's boxes are grown by: tol_, or tol_ + skin_ for pairs to reuse
+  const double skin_;
+  bool all_overlapping_ = false;  // AddCandidates keeps every pair whose boxes overlap
   const QueryPath path_;
   // Whether a step takes the brute-force path, for a part of `size` against the step's limit.
   bool BruteForce(int size, int small) const {

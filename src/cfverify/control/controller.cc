@@ -36,6 +36,19 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 
+namespace {
+
+// The contact check of a step. A moves at most a few max_step (micrometres) a step, so the
+// query reuses its candidate pairs (docs/contacts.md, "Candidate reuse") within a skin of two
+// tolerances: about ten steps on one broad phase, with the answers of a fresh query.
+ContactOptions StepCheckOptions(const ControllerParams& P) {
+  ContactOptions options{P.contact_tolerance, false};
+  options.reuse_skin = 2.0 * P.contact_tolerance;
+  return options;
+}
+
+}  // namespace
+
 std::string_view MotionStatusName(MotionStatus status) {
   switch (status) {
     case MotionStatus::kSuccess:
@@ -298,8 +311,11 @@ void RefreshUnintended(const ControllerModel& m, ControllerWorkspace& ws, const 
   const double probe = std::max(s0, ws.probe_step);
   const double reach =
       probe_long ? std::max(short_reach, P.influence_distance + 2.0 * probe) : short_reach;
-  contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(), ContactOptions{reach, false}, ws.contact_ws,
-                          ws.near);
+  // The refreshes come every unintended_refresh_steps steps of at most the probe: a skin of
+  // the reach lets a few of them share one broad phase.
+  ContactOptions options{reach, false};
+  options.reuse_skin = reach;
+  contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(), options, ws.contact_ws, ws.near);
   ws.unintended.clear();
   double nearest = reach;
   for (const ElementaryContact& ec : ws.near.ecs) {
@@ -368,8 +384,8 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   ws.J_valid = false;
   // Warm-up queries size the contact buffers; the first step refreshes the neighbour list.
   const auto& P = m.params();
-  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
-                          ContactOptions{P.contact_tolerance, false}, ws.contact_ws, ws.contacts);
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(), StepCheckOptions(P), ws.contact_ws,
+                          ws.contacts);
   ws.probe_step = m.max_step();
   ws.short_steps_left = 0;
   RefreshUnintended(m, ws, task, state.X_WA, /*probe_long=*/false);
@@ -582,9 +598,8 @@ void EvaluateSprings(const ControllerModel& m, ControllerWorkspace& ws, const Mo
   double sigma_min = 0.0;
   Matrix6d Minv = Matrix6d::Zero();
   if (m.held()) RobotTerms(m, ws, state.q, &sigma_min, &Minv);
-  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
-                          ContactOptions{m.params().contact_tolerance, false}, ws.contact_ws,
-                          ws.contacts);
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(), StepCheckOptions(m.params()),
+                          ws.contact_ws, ws.contacts);
   BuildWrench(m, ws, task, command, state, Minv);
 }
 
@@ -616,8 +631,8 @@ std::optional<MotionStatus> CheckState(const ControllerModel& m, ControllerWorks
       }
     }
   }
-  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
-                          ContactOptions{P.contact_tolerance, false}, ws.contact_ws, ws.contacts);
+  contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(), StepCheckOptions(P), ws.contact_ws,
+                          ws.contacts);
   const contact::ContactResult& cr = ws.contacts;
   if (cr.penetrating) {
     out.depth = cr.depth;

@@ -8,16 +8,16 @@
 
 #include "cfverify/common/error.h"
 #include "cfverify/common/format.h"
+#include "cfverify/control/pose_newton_internal.h"
 
 namespace cfverify::control {
 
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 
-namespace {
+namespace internal {
 
-// The pose a fraction f of the way from X_1 to X_2 (C on the segment, the rotation by slerp).
-Pose Interpolate(const Pose& X_1, const Pose& X_2, double f) {
+Pose InterpolatePose(const Pose& X_1, const Pose& X_2, double f) {
   const Eigen::Quaterniond q1(X_1.linear()), q2(X_2.linear());
   Pose X = Pose::Identity();
   X.linear() = q1.slerp(f, q2).normalized().toRotationMatrix();
@@ -25,8 +25,6 @@ Pose Interpolate(const Pose& X_1, const Pose& X_2, double f) {
   return X;
 }
 
-// Newton steps from q toward the pose X_WC_target of A's reference frame. Returns the joint
-// vector reached within 1e-3 of the contact tolerance (and the matching rotation), or nothing.
 std::optional<VectorXd> SolveNear(const ControllerModel& m, ControllerWorkspace& ws,
                                   const VectorXd& q, const Pose& X_WC_target) {
   const HeldPart& held = *m.held();
@@ -54,7 +52,10 @@ std::optional<VectorXd> SolveNear(const ControllerModel& m, ControllerWorkspace&
   return std::nullopt;
 }
 
-}  // namespace
+}  // namespace internal
+
+using internal::InterpolatePose;
+using internal::SolveNear;
 
 FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
                            const VectorXd& q_start, const std::vector<Pose>& X_WA_waypoints,
@@ -131,7 +132,7 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
       std::optional<VectorXd> next;
       while (true) {
         const double f = std::min(1.0, bound / remaining);
-        next = SolveNear(m, ws, q, Interpolate(X_WC, X_WC_goal, f));
+        next = SolveNear(m, ws, q, InterpolatePose(X_WC, X_WC_goal, f));
         if (next && (*next - q).lpNorm<Eigen::Infinity>() <= kMaxJointStep) {
           const Pose X_WC_next = arm.PoseOfA(*ws.robot_ws, *next) * X_AC;
           if (DisplacementBound(m, X_WC, X_WC_next) <= bound / 0.9 + 1e-12) break;

@@ -11,6 +11,7 @@
 #include "cfverify/common/format.h"
 #include "cfverify/common/random.h"
 #include "cfverify/control/free_path.h"
+#include "cfverify/control/self_motion.h"
 #include "cfverify/verify/verify_internal.h"
 
 namespace cfverify::verify::internal {
@@ -205,11 +206,19 @@ class Search {
       if (!motion.ok()) return std::nullopt;
       steps = motion.steps;
     }
-    // The motion ends within the goal tolerance of src: close the gap with one joint step (it
-    // must be one, else the arm ended in another branch).
+    // The motion ends within the goal tolerance of src, at src's joint vector but for one joint
+    // step, or (a redundant arm) elsewhere on the self-motion of nearly src's pose: a
+    // self-motion then moves the joints there, A kept in the state. It fails when the arm ended
+    // in another branch.
     const VectorXd& q_src = QOf(src);
+    int self_motion_steps = 0;
     if ((trajectory.back().q - q_src).lpNorm<Eigen::Infinity>() > control::kMaxJointStep) {
-      return std::nullopt;
+      control::SelfMotionResult self = control::RunSelfMotion(held, ws_, trajectory.back().q, q_src,
+                                                              cf, kJoinPhase, kJoinMaxSteps);
+      if (!self.ok()) return std::nullopt;
+      trajectory.insert(trajectory.end(), self.trajectory.begin() + 1, self.trajectory.end());
+      steps += self.steps;
+      self_motion_steps = self.steps;
     }
     std::reverse(trajectory.begin(), trajectory.end());
     if (trajectory.front().q != q_src) {
@@ -221,6 +230,7 @@ class Search {
     join.from = src.config;
     join.to = dst.config;
     join.steps = steps;
+    join.self_motion_steps = self_motion_steps;
     join.trajectory = std::move(trajectory);
     return join;
   }

@@ -291,6 +291,7 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
                      {"from", j.from},
                      {"to", j.to},
                      {"steps", j.steps},
+                     {"self_motion_steps", j.self_motion_steps},
                      {"trajectory", JoinCsvName(id, j.from, j.to)}});
   }
   nlohmann::json chains = nlohmann::json::array();

@@ -264,11 +264,13 @@ struct ConfigRef {
 
 // A CF-compliant motion inside one state that joins a configuration to a reached one. Its
 // trajectory runs from `from` (reached) to `to`; the free state's are straight Cartesian paths
-// through lifted waypoints, the others compliant motions of the controller.
+// through lifted waypoints, the others compliant motions of the controller; on a redundant arm
+// either may begin with a self-motion (control/self_motion.h) at `from`'s pose.
 struct JoinMotion {
   int node = -1;  // node index
   int from = -1, to = -1;
-  int steps = 0;
+  int steps = 0;              // every step, the self-motion's included
+  int self_motion_steps = 0;  // the self-motion's (0: none)
   std::vector<control::TrajectoryPoint> trajectory;
 };
 

@@ -18,5 +18,7 @@ cfverify_add_test(cfverify_checkpoint_test
 # process per scenario, so that each is verified once for all its cases.
 cfverify_add_test(cfverify_bundled_scenarios_test
   GROUPS "peg=BundledPeg.*:*BundledScenario.*/0" "corner=BundledCorner.*:*BundledScenario.*/1"
-  SOURCES bundled_scenarios_test.cc
+         "ur5e=*BundledScenario.*/2:*BundledArm.*/0" "panda=*BundledScenario.*/3:*BundledArm.*/1:BundledPanda.*"
+         "panda_nodes=PandaNodes.*"
+  SOURCES bundled_scenarios_test.cc panda_nodes_test.cc
   DEPS cfverify::verify fcl)

@@ -1,8 +1,8 @@
-// The bundled scenarios the demo runs (data/scenarios, graphs generated from seeds): verified,
-// written as a result directory, and read back: every witness CSV and every reachability chain
-// replays independently (replay_testing.h), the generated peg keeps nearly every arc and
-// reaches every state in both modes, and the corner's plate blocks exactly the states where A
-// overlaps it.
+// The bundled scenarios (data/scenarios, graphs generated from seeds): verified, written as a
+// result directory, and read back: every witness CSV and every reachability chain replays
+// independently (replay_testing.h), the generated peg keeps nearly every arc and reaches every
+// state in both modes, on the Kuka 361, the UR5e and the Panda (whose joins close on the arm's
+// self-motion), and the corner's plate blocks exactly the states where A overlaps it.
 #include <unistd.h>
 #include <algorithm>
 #include <filesystem>
@@ -297,7 +297,69 @@ TEST(BundledCorner, ThePlateBlocksExactlyTheStatesWhereAHitsItAndTheRestIsReacha
   EXPECT_EQ(run.r.reachable_nodes, feasible);
 }
 
-INSTANTIATE_TEST_SUITE_P(Demo, BundledScenario, ::testing::Values("peg_in_hole", "cube_in_corner"));
+// The peg on the UR5e (closed-form IK of the UR family) and on the Panda (7 joints, the sampled
+// IK set): the graphs generated from the peg's seeds, at least 95 % of the arcs between feasible
+// states feasible, and every feasible state reachable.
+class BundledArm : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BundledArm, NearlyEveryArcIsFeasibleAndEveryStateReachable) {
+  const BundledRun& run = RunBundled(GetParam());
+  ASSERT_TRUE(run.l.scenario.graph.generate.has_value()) << "a generated graph";
+  int between_feasible = 0, feasible = 0;
+  std::vector<int> feasible_nodes;
+  for (const NodeResult& n : run.r.nodes) {
+    if (n.feasible) feasible_nodes.push_back(n.id);
+  }
+  for (const ArcResult& a : run.r.arcs) {
+    if (a.reason == ArcReason::kInfeasibleNode) continue;
+    ++between_feasible;
+    feasible += a.status == ArcStatus::kFeasible ? 1 : 0;
+  }
+  EXPECT_GE(run.r.nodes.size(), 20u);
+  EXPECT_GE(feasible_nodes.size(), 0.9 * run.r.nodes.size());
+  EXPECT_GE(feasible, 0.95 * between_feasible) << feasible << " of " << between_feasible;
+  EXPECT_EQ(run.r.reachable_nodes, feasible_nodes);
+}
+
+// The Panda's joins end at the reached configuration's pose elsewhere on its self-motion and
+// are closed by a self-motion: read back from the CSVs, its rows move the joints by more than a
+// joint step while A, posed by forward kinematics here, stays where it is (the rows' replay is
+// EveryChainIsOneContinuousMotion's).
+TEST(BundledPanda, JoinsCloseOnTheSelfMotionWhileAStays) {
+  const BundledRun& run = RunBundled("panda_peg_in_hole");
+  const control::ControllerModel& m = *run.l.models.held;
+  const int n = m.held()->robot().num_joints();
+  ASSERT_EQ(n, 7);
+  robot::RobotWorkspace rws(m.held()->robot());
+  int self_motions = 0;
+  for (const auto& join : run.doc.at("joins")) {
+    const int self_steps = join.at("self_motion_steps");
+    if (self_steps == 0) continue;
+    SCOPED_TRACE(join.dump());
+    ++self_motions;
+    const std::vector<CsvRow> rows = ReadCsv(run.out / join.at("trajectory").get<std::string>(), n);
+    ASSERT_GT(rows.size(), static_cast<size_t>(self_steps));
+    ASSERT_LE(self_steps, join.at("steps").get<int>());
+    const Pose X_WA_0 = m.held()->PoseOfA(rws, rows[0].q);
+    double moved = 0.0, drift = 0.0;
+    for (int i = 1; i <= self_steps; ++i) {
+      moved = std::max(moved, (rows[i].q - rows[0].q).lpNorm<Eigen::Infinity>());
+      const Pose X_WA = m.held()->PoseOfA(rws, rows[i].q);
+      const Eigen::AngleAxisd dR(X_WA.linear() * X_WA_0.linear().transpose());
+      drift = std::max(
+          drift, (X_WA.translation() - X_WA_0.translation()).norm() + dR.angle() * m.max_radius());
+    }
+    EXPECT_GT(moved, control::kMaxJointStep);
+    EXPECT_LE(drift, m.params().contact_tolerance);
+  }
+  EXPECT_GT(self_motions, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Demo, BundledScenario,
+                         ::testing::Values("peg_in_hole", "cube_in_corner", "ur5e_peg_in_hole",
+                                           "panda_peg_in_hole"));
+INSTANTIATE_TEST_SUITE_P(Demo, BundledArm,
+                         ::testing::Values("ur5e_peg_in_hole", "panda_peg_in_hole"));
 
 }  // namespace
 }  // namespace cfverify::verify

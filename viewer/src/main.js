@@ -1,12 +1,13 @@
 // cfverify viewer: reads the data document inlined in the page (format cfverify.viewer/1,
 // docs/viewer.md) and shows the revised contact state graph beside a 3-D view of the robot.
 
-import { cfText, drawGraph, drawLegend } from './graph.js';
+import { cfText, dofText, drawGraph, drawLegend } from './graph.js';
 import { interpolatePoses, Scene } from './scene.js';
+import { Table } from './table.js';
 
 const FORMAT = 'cfverify.viewer/1';
 
-const api = { ready: false, errors: [], selection: null, frame: -1, configuration: -1, plan: null };
+const api = { ready: false, errors: [], selection: null, frame: -1, configuration: -1, plan: null, timing: {} };
 window.cfverifyViewer = api;
 window.addEventListener('error', (ev) => api.errors.push(String(ev.message || ev)));
 window.addEventListener('unhandledrejection', (ev) => api.errors.push(String(ev.reason)));
@@ -44,7 +45,10 @@ function configText(state, k, id) {
 }
 
 function main() {
+  const tStart = performance.now();
   const data = readData();
+  api.timing.start = tStart;
+  api.timing.parse = performance.now() - tStart;
   const graph = data.graph;
   const nodeById = new Map(graph.nodes.map((n) => [n.id, n]));
   document.title = data.title ? `${data.title} - cfverify` : 'cfverify viewer';
@@ -108,6 +112,7 @@ function main() {
     const list = (state && state.configurations) || [];
     configs.replaceChildren();
     configs.style.display = list.length ? 'block' : 'none';
+    showGhosts(list, selected);
     if (!list.length) return;
     const reached = list.filter((c) => c.reached).length;
     const title = document.createElement('div');
@@ -126,6 +131,12 @@ function main() {
       row.addEventListener('click', () => selectConfiguration(k));
       configs.appendChild(row);
     });
+  }
+
+  // A ghost of A at each configuration but the one shown (click one to show it).
+  function showGhosts(list, selected) {
+    scene.setGhosts(list.map((c, k) => ({ k, pose: c.bodies && c.bodies.A, reached: c.reached }))
+      .filter((g) => g.k !== selected && g.pose));
   }
 
   // Shows the state `id` at configuration k (-1: the state's own pose, as for a plain click on
@@ -172,6 +183,7 @@ function main() {
     for (const row of configs.querySelectorAll('.config')) {
       row.classList.toggle('selected', Number(row.dataset.config) === k);
     }
+    showGhosts(list, k);
     showState(sel.id, k);
   }
 
@@ -189,7 +201,8 @@ function main() {
     scene.render();
   }
 
-  function selectNode(id) {
+  // focus: also centre the graph on it (a click in the table or a search).
+  function selectNode(id, focus = false) {
     if (!nodeById.has(id)) throw new Error(`viewer: no node ${id}`);
     stopPlaying();
     planPause();
@@ -201,11 +214,13 @@ function main() {
     const state = data.states[String(id)];
     api.configuration = state && state.configurations && state.configurations.length ? 0 : -1;
     graphView.select('node', id);
+    if (focus) graphView.focus(id);
+    tableSelect('states', `n${id}`);
     showConfigurations(id, api.configuration);
     showState(id, api.configuration);
   }
 
-  function selectArc(index) {
+  function selectArc(index, focus = false) {
     const a = graph.arcs[index];
     if (!a) throw new Error(`viewer: no arc ${index}`);
     stopPlaying();
@@ -214,7 +229,10 @@ function main() {
     api.configuration = -1;
     configs.replaceChildren();
     configs.style.display = 'none';
+    scene.setGhosts([]);
     graphView.select('arc', index);
+    if (focus) graphView.focusArc(index);
+    tableSelect('arcs', `a${index}`);
     const lines = [`arc ${a.from} -> ${a.to}: ${a.status}${a.reachable ? ', reachable' : ''}`];
     if (a.reason) lines.push(`reason: ${a.reason}`);
     if (a.message) lines.push(a.message);
@@ -351,6 +369,7 @@ function main() {
     api.configuration = -1;
     configs.replaceChildren();
     configs.style.display = 'none';
+    scene.setGhosts([]);
     graphView.select(null);
   }
 
@@ -413,8 +432,163 @@ function main() {
   play.addEventListener('click', () => (playing ? stopPlaying() : startPlaying()));
   slider.addEventListener('input', () => { stopPlaying(); setFrame(Number(slider.value)); });
 
-  const graphView = drawGraph($('graph'), graph, { onNode: selectNode, onArc: selectArc, onHover });
+  const tGraph = performance.now();
+  const graphView = drawGraph($('graph'), graph, { onNode: (id) => selectNode(id), onArc: (i) => selectArc(i), onHover });
+  api.timing.graph = performance.now() - tGraph;
+  api.timing = Object.assign(graphView.timing, api.timing);
   drawLegend($('legend'), plan !== null);
+  $('fit').addEventListener('click', () => graphView.fit());
+
+  // A click (not a drag) on a ghost of A shows that configuration.
+  let down = null;
+  $('scene').addEventListener('pointerdown', (ev) => { down = { x: ev.clientX, y: ev.clientY }; });
+  $('scene').addEventListener('pointerup', (ev) => {
+    if (!down || Math.hypot(ev.clientX - down.x, ev.clientY - down.y) > 4) return;
+    const k = scene.pickGhost(ev.clientX, ev.clientY);
+    if (k >= 0 && api.selection && api.selection.kind === 'node') selectConfiguration(k);
+  });
+
+  // ---- The table of states and arcs, the filters and the search ----
+  const statusOf = (n) => (!n.feasible ? 'infeasible' : n.reachable ? 'reachable' : 'feasible');
+  const stateColumns = [
+    { key: 'id', title: 'id', width: '52px', value: (n) => n.id, text: (n) => String(n.id) },
+    { key: 'dof', title: 'DOF', width: '34px', value: (n) => n.dof ?? 99, text: (n) => dofText(n.dof) },
+    { key: 'status', title: 'status', width: '70px', value: statusOf, text: statusOf },
+    { key: 'reason', title: 'reason', width: '98px', value: (n) => n.reason || '', text: (n) => n.reason || '' },
+    { key: 'configs', title: 'conf.', width: '38px',
+      value: (n) => ((data.states[String(n.id)] || {}).configurations || []).length,
+      text: (n) => String(((data.states[String(n.id)] || {}).configurations || []).length) },
+    { key: 'cf', title: 'CF', width: 'minmax(120px, 2fr)', value: (n) => n.cf, text: (n) => cfText(n.cf) },
+    { key: 'message', title: 'message', width: 'minmax(80px, 1fr)', value: (n) => n.message || '',
+      text: (n) => n.message || '' },
+  ];
+  const arcStatus = (a) => (a.status === 'feasible' && a.reachable ? 'reachable' : a.status);
+  const arcColumns = [
+    { key: 'from', title: 'from', width: '52px', value: (r) => r.a.from, text: (r) => String(r.a.from) },
+    { key: 'to', title: 'to', width: '52px', value: (r) => r.a.to, text: (r) => String(r.a.to) },
+    { key: 'status', title: 'status', width: '70px', value: (r) => arcStatus(r.a), text: (r) => arcStatus(r.a) },
+    { key: 'reason', title: 'reason', width: '110px', value: (r) => r.a.reason || '', text: (r) => r.a.reason || '' },
+    { key: 'message', title: 'message', width: 'minmax(120px, 1fr)', value: (r) => r.a.message || '',
+      text: (r) => r.a.message || '' },
+  ];
+  const tables = {
+    states: new Table(document.createElement('div'), stateColumns,
+      { rowKey: (n) => `n${n.id}`, onClick: (n) => selectNode(n.id, true) }),
+    arcs: new Table(document.createElement('div'), arcColumns,
+      { rowKey: (r) => `a${r.index}`, onClick: (r) => selectArc(r.index, true) }),
+  };
+  let tab = 'states';
+  const showTab = (name) => {
+    tab = name;
+    $('table').replaceChildren(tables[name].head, tables[name].body);
+    for (const b of document.querySelectorAll('#table-tabs button')) b.classList.toggle('current', b.dataset.tab === name);
+    updateCount();
+    tables[name].draw();
+  };
+  // The table not shown keeps its head and body in a detached holder.
+  for (const t of Object.values(tables)) t.home = t.head.parentElement;
+  const switchTab = (name) => {
+    if (name === tab) return;
+    tables[tab].home.replaceChildren(tables[tab].head, tables[tab].body);
+    showTab(name);
+  };
+  for (const b of document.querySelectorAll('#table-tabs button')) b.addEventListener('click', () => switchTab(b.dataset.tab));
+  const updateCount = () => {
+    $('table-count').textContent = `${tables[tab].rows.length} ${tab} shown`;
+  };
+  function tableSelect(name, key) {
+    tables.states.select(name === 'states' ? key : null);
+    tables.arcs.select(name === 'arcs' ? key : null);
+  }
+
+  // Filters: the states' status (infeasible ones by reason), a DOF layer, the arcs' status.
+  const options = (select, items) => {
+    select.replaceChildren(...items.map(([value, text]) => {
+      const o = document.createElement('option');
+      o.value = value;
+      o.textContent = text;
+      return o;
+    }));
+  };
+  const count = (pred) => graph.nodes.filter(pred).length;
+  const reasons = [...new Set(graph.nodes.filter((n) => !n.feasible).map((n) => n.reason || '(none)'))].sort();
+  options($('filter-status'), [['all', `all states (${graph.nodes.length})`],
+    ['reachable', `reachable (${count((n) => n.reachable)})`],
+    ['feasible', `feasible, not reached (${count((n) => n.feasible && !n.reachable)})`],
+    ['infeasible', `infeasible (${count((n) => !n.feasible)})`],
+    ...reasons.map((r) => [`reason:${r}`, `  infeasible: ${r} (${count((n) => !n.feasible && (n.reason || '(none)') === r)})`])]);
+  const dofs = [...new Set(graph.nodes.map((n) => dofText(n.dof)))].sort();
+  options($('filter-dof'), [['all', 'all DOF layers'],
+    ...dofs.map((d) => [d, `DOF ${d} (${count((n) => dofText(n.dof) === d)})`])]);
+  options($('filter-arcs'), [['all', 'all arcs'], ['feasible', 'feasible arcs'], ['reachable', 'reachable arcs'],
+    ['infeasible', 'infeasible arcs'], ['unchecked', 'unchecked arcs'], ['none', 'no arcs']]);
+  const keepers = () => {
+    const status = $('filter-status').value;
+    const dof = $('filter-dof').value;
+    const arcs = $('filter-arcs').value;
+    const keepStatus = status === 'all' ? () => true
+      : status === 'reachable' ? (n) => n.reachable
+        : status === 'feasible' ? (n) => n.feasible && !n.reachable
+          : status === 'infeasible' ? (n) => !n.feasible
+            : (n) => !n.feasible && (n.reason || '(none)') === status.slice('reason:'.length);
+    const keep = (n) => keepStatus(n) && (dof === 'all' || dofText(n.dof) === dof);
+    const keepArc = arcs === 'all' ? () => true : arcs === 'none' ? () => false
+      : arcs === 'reachable' ? (a) => a.status === 'feasible' && a.reachable : (a) => a.status === arcs;
+    return { keep, keepArc };
+  };
+  function applyFilters() {
+    const { keep, keepArc } = keepers();
+    const shown = graphView.filter(keep, keepArc);
+    const shownIds = new Set(graph.nodes.filter(keep).map((n) => n.id));
+    const arcRows = graph.arcs.map((a, index) => ({ a, index }))
+      .filter((r) => keepArc(r.a) && shownIds.has(r.a.from) && shownIds.has(r.a.to));
+    tables.states.setRows(graph.nodes.filter(keep));
+    tables.arcs.setRows(arcRows);
+    $('shown').textContent = `${shown} of ${graph.nodes.length} states, ${arcRows.length} of ${graph.arcs.length} arcs shown`;
+    updateCount();
+    graphView.fit();
+    const sel = api.selection;
+    if (sel && sel.kind === 'node') tableSelect('states', `n${sel.id}`);
+    if (sel && sel.kind === 'arc') tableSelect('arcs', `a${sel.index}`);
+  }
+  for (const id of ['filter-status', 'filter-dof', 'filter-arcs']) $(id).addEventListener('change', applyFilters);
+
+  // Search: a state by its id, or by its CF text (case and spaces ignored; an exact CF first).
+  // Enter goes to the next match. A match hidden by the filters shows every state again.
+  let matches = [];
+  let matchAt = -1;
+  const squash = (t) => t.toLowerCase().replace(/\s+/g, '');
+  const findStates = (query) => {
+    const q = squash(query);
+    if (!q) return [];
+    if (/^\d+$/.test(q) && nodeById.has(Number(q))) return [Number(q)];
+    const exact = graph.nodes.filter((n) => squash(n.cf || '{}') === q).map((n) => n.id);
+    const partial = graph.nodes.filter((n) => squash(n.cf || '{}').includes(q) && !exact.includes(n.id)).map((n) => n.id);
+    return [...exact, ...partial];
+  };
+  const search = (query, next) => {
+    if (!next || !matches.length) { matches = findStates(query); matchAt = -1; }
+    if (!matches.length) { $('search-result').textContent = query.trim() ? 'no match' : ''; return null; }
+    matchAt = (matchAt + 1) % matches.length;
+    const id = matches[matchAt];
+    if (!keepers().keep(nodeById.get(id))) {
+      for (const f of ['filter-status', 'filter-dof']) $(f).value = 'all';
+      applyFilters();
+    }
+    selectNode(id, true);
+    $('search-result').textContent = `${matchAt + 1} of ${matches.length}`;
+    return id;
+  };
+  $('search').addEventListener('keydown', (ev) => { if (ev.key === 'Enter') search($('search').value, true); });
+  $('search').addEventListener('input', () => {
+    matches = findStates($('search').value);
+    matchAt = -1;
+    $('search-result').textContent = !$('search').value.trim() ? ''
+      : matches.length ? `${matches.length} match${matches.length > 1 ? 'es' : ''} (Enter)` : 'no match';
+  });
+
+  showTab('states');
+  applyFilters();
 
   if (plan) {
     $('plan-panel').classList.add('shown');
@@ -445,7 +619,9 @@ function main() {
 
   Object.assign(api, { selectNode, selectArc, selectConfiguration, setFrame, stop: stopPlaying,
     view: (w) => scene.view(w), bodyPose: (name) => scene.bodyPose(name),
-    bodyMatrix: (name) => scene.bodyMatrix(name), contactCount: () => scene.contactCount() });
+    bodyMatrix: (name) => scene.bodyMatrix(name), contactCount: () => scene.contactCount(),
+    ghostCount: () => scene.ghostCount(), ghostPoint: (k) => scene.ghostPoint(k), graph: graphView,
+    search: (q) => search(q, false), tableRows: (name) => tables[name].rows.length });
   if (plan) {
     // A plan's page opens on the plan at its start: the robot at home.
     showPlan();
@@ -455,6 +631,9 @@ function main() {
     if (first !== undefined && first !== null) selectNode(first);
   }
   scene.view('all');
+  api.timing.ready = performance.now();
+  // Interactive: the first frame drawn and the page free to take input.
+  requestAnimationFrame(() => setTimeout(() => { api.timing.interactive = performance.now(); }, 0));
   api.ready = true;
   document.body.dataset.ready = '1';
 }

@@ -125,6 +125,35 @@ export class Scene {
     this.headGeometry = new THREE.ConeGeometry(0.9 * this.pointRadius, this.headLength, 14);
     this.arrowMaterial = new THREE.MeshBasicMaterial({ color: 0xd0021b, depthTest: false });
 
+    // Ghosts: A at each configuration of the selected state but the one shown, to click.
+    const aBody = [...this.bodies.values()].find((b) => b.kind === 'A');
+    this.aShapes = aBody ? data.bodies.find((b) => b.kind === 'A').shapes.map((sh) => ({
+      geometry: geometries[sh.mesh], pose: sh.pose })) : [];
+    this.ghosts = new THREE.Group();
+    this.scene.add(this.ghosts);
+    this.ghostMaterials = {
+      reached: new THREE.MeshBasicMaterial({ color: 0x0b63c5, transparent: true, opacity: 0.22, depthWrite: false }),
+      notReached: new THREE.MeshBasicMaterial({ color: 0x2f8f46, transparent: true, opacity: 0.22, depthWrite: false }),
+      edges: new THREE.LineBasicMaterial({ color: 0x1d2330, transparent: true, opacity: 0.5 }),
+    };
+    this.raycaster = new THREE.Raycaster();
+
+    // The shaders compile in the background (a software rasterizer takes seconds): the graph is
+    // usable meanwhile; the first frame is drawn once they are ready.
+    // A ghost, a number label and a contact, hidden from view, compile with the rest.
+    this.compiled = false;
+    const warm = new THREE.Group();
+    const box = new THREE.BoxGeometry(1e-3, 1e-3, 1e-3);
+    warm.add(new THREE.Mesh(box, this.ghostMaterials.reached), new THREE.Mesh(box, this.ghostMaterials.notReached),
+      new THREE.LineSegments(new THREE.EdgesGeometry(box), this.ghostMaterials.edges), this.numberLabel(0),
+      new THREE.Mesh(this.pointGeometry, this.pointMaterial));
+    this.scene.add(warm);
+    this.renderer.compileAsync(this.scene, this.camera).then(() => {
+      this.scene.remove(warm);
+      this.compiled = true;
+      this.render();
+    });
+
     this.resize();
     this.fitCamera();
     new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
@@ -239,7 +268,81 @@ export class Scene {
     }
   }
 
+  // Ghosts of A: list [{k, pose (A's), reached}] (empty: none).
+  setGhosts(list) {
+    for (const g of this.ghosts.children) g.traverse((o) => { if (o.userData.label) o.material.map.dispose(); });
+    this.ghosts.clear();
+    for (const { k, pose, reached } of list) {
+      const group = new THREE.Group();
+      group.userData.configuration = k;
+      applyPose(group, pose);
+      const material = reached ? this.ghostMaterials.reached : this.ghostMaterials.notReached;
+      for (const shape of this.aShapes) {
+        const holder = new THREE.Group();
+        applyPose(holder, shape.pose);
+        const mesh = new THREE.Mesh(shape.geometry.flat, material);
+        mesh.userData.configuration = k;
+        holder.add(mesh, new THREE.LineSegments(shape.geometry.edges, this.ghostMaterials.edges));
+        group.add(holder);
+      }
+      group.add(this.numberLabel(k));
+      this.ghosts.add(group);
+    }
+  }
+
+  // A sprite with the configuration's number, drawn over everything at a fixed screen size.
+  numberLabel(k) {
+    const canvas = document.createElement('canvas');
+    canvas.width = 64;
+    canvas.height = 64;
+    const ctx = canvas.getContext('2d');
+    ctx.fillStyle = 'rgba(29, 35, 48, 0.85)';
+    ctx.beginPath();
+    ctx.arc(32, 32, 30, 0, 2 * Math.PI);
+    ctx.fill();
+    ctx.fillStyle = '#ffffff';
+    ctx.font = 'bold 34px sans-serif';
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.fillText(String(k), 32, 34);
+    const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas),
+      depthTest: false, sizeAttenuation: false }));
+    sprite.scale.set(0.035, 0.035, 1);
+    sprite.renderOrder = 20;
+    sprite.userData.label = true;
+    sprite.userData.configuration = k;
+    return sprite;
+  }
+
+  // The configuration whose ghost is under the client point (x, y), or -1.
+  pickGhost(x, y) {
+    if (!this.ghosts.children.length) return -1;
+    const r = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((x - r.left) / r.width) * 2 - 1, -((y - r.top) / r.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const hit = this.raycaster.intersectObjects(this.ghosts.children, true)
+      .find((h) => h.object.userData.configuration !== undefined);
+    return hit ? hit.object.userData.configuration : -1;
+  }
+
+  // Client coordinates of a ghost's centre (null: no ghost k).
+  ghostPoint(k) {
+    const g = this.ghosts.children.find((c) => c.userData.configuration === k);
+    if (!g) return null;
+    const p = new THREE.Box3().setFromObject(g.children[0] || g).getCenter(new THREE.Vector3()).project(this.camera);
+    const r = this.canvas.getBoundingClientRect();
+    return { x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
+  }
+
+  ghostCount() { return this.ghosts.children.length; }
+
+  // Draws the scene at the next frame, once however many changes come before it (a software
+  // rasterizer takes long per frame).
   render() {
-    this.renderer.render(this.scene, this.camera);
+    if (this.pending || !this.compiled) return;
+    this.pending = requestAnimationFrame(() => {
+      this.pending = 0;
+      this.renderer.render(this.scene, this.camera);
+    });
   }
 }

@@ -8,7 +8,7 @@
 // Environment: CHROMIUM, CHROMEDRIVER override the executables.
 
 import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import http from 'node:http';
 import net from 'node:net';
 import { tmpdir } from 'node:os';
@@ -191,8 +191,268 @@ function changedShare(a, b, rect) {
   return changed / Math.max(1, (x1 - x0) * (y1 - y0));
 }
 
+// The data document inlined in a page, and a page with another document in its place.
+const DATA_OPEN = '<script type="application/json" id="cfverify-data">';
+function pageData(html) {
+  const a = html.indexOf(DATA_OPEN) + DATA_OPEN.length;
+  return JSON.parse(html.slice(a, html.indexOf('</script>', a)));
+}
+function withData(html, data) {
+  const a = html.indexOf(DATA_OPEN) + DATA_OPEN.length;
+  const json = JSON.stringify(data).replace(/</g, '\\u003c');
+  return html.slice(0, a) + json + html.slice(html.indexOf('</script>', a));
+}
+
+// Pixels of a rectangle (device px) that look like a label's glyphs on a node: near white on
+// a reachable (blue) node, near the dark label colours on the light ones.
+function glyphPixels(image, rect) {
+  let n = 0;
+  for (let y = Math.round(rect.y); y < Math.round(rect.y + rect.height); ++y) {
+    for (let x = Math.round(rect.x); x < Math.round(rect.x + rect.width); ++x) {
+      const i = (y * image.width + x) * 4;
+      const r = image.pixels[i], g = image.pixels[i + 1], b = image.pixels[i + 2];
+      if (r > 200 && g > 200 && b > 200) ++n;
+    }
+  }
+  return n;
+}
+
+let generated = null;  // the viewer.html of a generated graph (--generated-page)
+
+// A real generated graph (hundreds of states): it renders; "fit" shows it whole; a zoom onto a
+// state makes its label readable; hovering highlights its arcs; the search finds a state by its
+// CF text; each filter changes what is shown; the table sorts and selects.
+async function generatedPage(file, t) {
+  const { run, check } = t;
+  const data = pageData(readFileSync(file, 'utf8'));
+  const nodes = data.graph.nodes;
+  const arcs = data.graph.arcs;
+  const count = (pred) => nodes.filter(pred).length;
+  await t.open(file);
+  const areas = await t.rects();
+  const shown = await run('return window.cfverifyViewer.graph.shownStates().length;');
+  const timing = await run('return window.cfverifyViewer.timing;');
+  console.log(`generated graph: ${nodes.length} states, ${arcs.length} arcs; page timing ${JSON.stringify(timing)}`);
+  check(nodes.length >= 300 && shown === nodes.length, `the generated graph's ${nodes.length} states are drawn (${shown})`);
+  check(timing.crossings < timing.crossingsById,
+    `the layout has fewer crossings than the states in id order (${timing.crossings} against ${timing.crossingsById})`);
+  const stats = analyse(await t.screenshot('generated.png'), areas.graph);
+  check(stats.differing > 0.02 && stats.blue > 200 && stats.red > 200,
+    `the graph area shows reachable (blue) and infeasible (red) states and arcs (${stats.blue} blue, ${stats.red} red)`);
+
+  // Fit: every state inside the drawing.
+  await t.click('#fit');
+  const fitted = await run(`const g = window.cfverifyViewer.graph; const r = document.getElementById('graph').getBoundingClientRect();
+    const boxes = g.shownStates().map((id) => g.nodeBox(id));
+    return {zoom: g.zoom(), label: g.labelPx(), inside: boxes.filter((b) => b.x >= r.left - 1 && b.y >= r.top - 1 &&
+      b.x + b.width <= r.right + 1 && b.y + b.height <= r.bottom + 1).length, n: boxes.length};`);
+  check(fitted.inside === fitted.n, `after "fit" every state is inside the drawing (${fitted.inside} of ${fitted.n}, zoom ${fitted.zoom.toFixed(3)})`);
+
+  // A reachable state other than the start (white label on blue): its label area at the fitted
+  // zoom, then after wheel zooms at it.
+  // The reachable state with the longest label but the start's.
+  const reachable = nodes.filter((n) => n.reachable && n.id !== data.graph.start);
+  const target = (reachable.length ? reachable : nodes.filter((n) => n.reachable)).reduce((a, b) => (b.id > a.id ? b : a)).id;
+  const inner = (b) => ({ x: b.x + 4, y: b.y + 4, width: b.width - 8, height: b.height - 8 });
+  const before = glyphPixels(await t.screenshot('fit.png'), inner(await t.nodeBox(target)));
+  let zoom = fitted.zoom;
+  for (let i = 0; i < 40 && zoom < 1.2; ++i) {
+    await t.wheelAt(t.centre(await t.nodeBox(target)), -120);
+    await sleep(60);
+    zoom = await run('return window.cfverifyViewer.graph.zoom();');
+  }
+  await t.moveTo({ x: 2, y: 2 });
+  await sleep(300);
+  const box = await t.nodeBox(target);
+  const label = await run('return window.cfverifyViewer.graph.labelPx();');
+  const after = glyphPixels(await t.screenshot('zoomed.png'), inner(box));
+  console.log(`label of state ${target}: ${before} glyph pixels at zoom ${fitted.zoom.toFixed(3)} (${fitted.label.px.toFixed(1)} px), ` +
+    `${after} at zoom ${zoom.toFixed(2)} (${label.px.toFixed(1)} px), box ${JSON.stringify(box)}`);
+  check(zoom > fitted.zoom * 2 && label.drawn && label.px >= 12, `the wheel zooms in (zoom ${zoom.toFixed(2)}, labels ${label.px.toFixed(1)} px)`);
+  check(box.width >= 60 && after >= 25 && after > 3 * before + 10,
+    `state ${target}'s label is drawn and readable once zoomed (${after} glyph pixels, ${before} at the fitted zoom)`);
+
+  // Hover: the state's arcs get highlighted.
+  await t.moveTo(t.centre(box));
+  await sleep(200);
+  const hovered = await run("return window.cfverifyViewer.graph.shownArcs('hl').sort((a, b) => a - b);");
+  const incident = arcs.map((a, i) => (a.from === target || a.to === target ? i : -1)).filter((i) => i >= 0);
+  check(incident.length > 0 && JSON.stringify(hovered) === JSON.stringify(incident),
+    `hovering state ${target} highlights its ${incident.length} arcs (${hovered.length})`);
+  await t.moveTo({ x: 2, y: 2 });
+
+  // Search by CF text: a state whose CF no other state has.
+  const cfCount = new Map();
+  for (const n of nodes) cfCount.set(n.cf, (cfCount.get(n.cf) || 0) + 1);
+  const wanted = nodes.find((n) => n.cf && n.cf !== '{}' && cfCount.get(n.cf) === 1 && n.id !== target);
+  await t.click('#fit');
+  await t.typeInto('#search', `${wanted.cf}\uE007`);
+  await sleep(200);
+  const found = await run(`const v = window.cfverifyViewer; const g = v.graph; const r = document.getElementById('graph').getBoundingClientRect();
+    const b = g.nodeBox(arguments[0]); return {selection: v.selection, sel: g.hasFlag(arguments[0], 'sel'),
+    info: document.getElementById('info').textContent, row: (document.querySelector('.table-row.selected') || {}).dataset,
+    inView: b.x >= r.left && b.x + b.width <= r.right && b.y >= r.top && b.y + b.height <= r.bottom, zoom: g.zoom(),
+    result: document.getElementById('search-result').textContent};`, [wanted.id]);
+  check(found.selection && found.selection.kind === 'node' && found.selection.id === wanted.id && found.sel &&
+    found.info.includes(wanted.cf) && found.row && found.row.key === `n${wanted.id}` && found.inView,
+    `searching "${wanted.cf}" selects state ${wanted.id}, centres it and marks its table row (${JSON.stringify(found.selection)}, ${found.result})`);
+
+  // Filters: what the graph and the table show.
+  const shownNow = () => run(`const v = window.cfverifyViewer; return {states: v.graph.shownStates().sort((a, b) => a - b),
+    arcs: v.graph.shownArcs().length, rows: v.tableRows('states'), arcRows: v.tableRows('arcs'),
+    text: document.getElementById('shown').textContent};`);
+  const select = async (id, value) => { await t.click(`#${id} option[value="${value}"]`); await sleep(150); };
+  const ids = (pred) => nodes.filter(pred).map((n) => n.id).sort((a, b) => a - b);
+  const reasons = new Map();
+  for (const n of nodes) if (!n.feasible) reasons.set(n.reason, (reasons.get(n.reason) || 0) + 1);
+  const [topReason] = [...reasons.entries()].sort((a, b) => b[1] - a[1])[0];
+  const layers = new Map();
+  for (const n of nodes) layers.set(n.dof, (layers.get(n.dof) || 0) + 1);
+  const [someDof] = [...layers.entries()].filter(([d]) => d !== null).sort((a, b) => b[1] - a[1])[1] || [...layers.entries()][0];
+  const cases = [
+    ['filter-status', 'reachable', 'only reachable', (n) => n.reachable],
+    ['filter-status', 'infeasible', 'only infeasible', (n) => !n.feasible],
+    ['filter-status', `reason:${topReason}`, `only infeasible for ${topReason}`, (n) => !n.feasible && n.reason === topReason],
+    ['filter-status', 'all', 'all states', () => true],
+    ['filter-dof', String(someDof), `only DOF ${someDof}`, (n) => n.dof === someDof],
+  ];
+  let last = await shownNow();
+  for (const [id, value, what, pred] of cases) {
+    await select(id, value);
+    const now = await shownNow();
+    const want = ids(pred);
+    check(JSON.stringify(now.states) === JSON.stringify(want) && now.rows === want.length &&
+      JSON.stringify(now.states) !== JSON.stringify(last.states) && want.length > 0,
+      `filter "${what}" shows ${want.length} states in the graph and the table (${now.states.length}, ${now.rows} rows; ${now.text})`);
+    last = now;
+  }
+  await select('filter-dof', 'all');
+  await select('filter-arcs', 'none');
+  const noArcs = await shownNow();
+  check(noArcs.arcs === 0 && noArcs.arcRows === 0 && noArcs.states.length === nodes.length, `filter "no arcs" hides every arc (${noArcs.text})`);
+  await select('filter-arcs', 'infeasible');
+  const infeasibleArcs = await shownNow();
+  const wantArcs = arcs.filter((a) => a.status === 'infeasible').length;
+  check(infeasibleArcs.arcs === wantArcs && infeasibleArcs.arcRows === wantArcs && wantArcs > 0,
+    `filter "infeasible arcs" shows ${wantArcs} arcs (${infeasibleArcs.arcs})`);
+  await select('filter-arcs', 'all');
+
+  // The table: sort by id, descending on a second click; a click on a row selects the state
+  // in the graph and shows it in the 3-D view.
+  await t.click('.table-col[data-col="id"]');
+  await t.click('.table-col[data-col="id"]');
+  const firstRow = await run("return document.querySelector('#table .table-row').dataset.key;");
+  const maxId = Math.max(...nodes.map((n) => n.id));
+  check(firstRow === `n${maxId}`, `a second click on "id" sorts the states by id, descending (first row ${firstRow})`);
+  await t.click('.table-col[data-col="status"]');
+  const statusRows = await run("return [...document.querySelectorAll('#table .table-row')].slice(0, 3).map((r) => r.dataset.key);");
+  const rowId = Number(statusRows[1].slice(1));
+  await t.click(`#table .table-row[data-key="n${rowId}"]`);
+  await sleep(150);
+  const picked = await run(`const v = window.cfverifyViewer; return {selection: v.selection, A: v.bodyPose('A'),
+    sel: v.graph.hasFlag(arguments[0], 'sel')};`, [rowId]);
+  const stateA = data.states[String(rowId)].bodies.A;
+  check(picked.selection.id === rowId && picked.sel && picked.A.every((x, i) => Math.abs(x - stateA[i]) < 1e-6),
+    `a click on state ${rowId}'s row selects it in the graph and poses A there`);
+  await t.click('#table-tabs button[data-tab="arcs"]');
+  const feasibleArc = arcs.findIndex((a) => a.status === 'feasible' && a.motion !== null);
+  if (feasibleArc >= 0) {
+    await t.click('.table-col[data-col="status"]');
+    const key = `a${feasibleArc}`;
+    const present = await run(`const rows = [...document.querySelectorAll('#table .table-row')].map((r) => r.dataset.key);
+      return rows.includes(arguments[0]);`, [key]);
+    if (!present) await run("window.cfverifyViewer.selectArc(arguments[0], true);", [feasibleArc]);
+    await t.click(`#table .table-row[data-key="${key}"]`);
+    await sleep(150);
+    const arcSel = await run("return {selection: window.cfverifyViewer.selection, slider: !document.getElementById('slider').disabled};");
+    check(arcSel.selection.kind === 'arc' && arcSel.selection.index === feasibleArc && arcSel.slider,
+      `a click on arc ${arcs[feasibleArc].from} -> ${arcs[feasibleArc].to}'s row selects it and loads its motion`);
+    await run('window.cfverifyViewer.stop();');
+  }
+  await t.click('#table-tabs button[data-tab="states"]');
+
+  // The picture for the docs: the start state (with its configurations as ghosts) beside the
+  // whole graph.
+  await t.click('#fit');
+  if (data.graph.start !== null) await run('window.cfverifyViewer.selectNode(arguments[0]);', [data.graph.start]);
+  await t.moveTo({ x: 2, y: 2 });
+  await sleep(300);
+  await t.screenshot('viewer-generated.png');
+}
+
+// About 3,000 states: copies of the generated graph side by side (ids shifted, each copy's
+// states and arcs as the original's, the motions shared). From the request for the page to a
+// state selected by a click: under 3 s.
+async function largePage(file, out, t) {
+  const { run, check } = t;
+  const html = readFileSync(file, 'utf8');
+  const data = pageData(html);
+  const nodes = data.graph.nodes;
+  const copies = Math.ceil(3000 / nodes.length);
+  const shift = 1 + Math.max(...nodes.map((n) => n.id));
+  const big = { ...data, graph: { nodes: [], arcs: [], start: data.graph.start }, states: {} };
+  for (let c = 0; c < copies; ++c) {
+    const d = c * shift;
+    for (const n of nodes) big.graph.nodes.push({ ...n, id: n.id + d });
+    for (const a of data.graph.arcs) big.graph.arcs.push({ ...a, from: a.from + d, to: a.to + d });
+    for (const [k, st] of Object.entries(data.states)) big.states[String(Number(k) + d)] = st;
+  }
+  const file3000 = join(out, 'viewer3000.html');
+  writeFileSync(file3000, withData(html, big));
+  const bytes = statSync(file3000).size;
+  const target = big.graph.nodes[big.graph.nodes.length - 1].id;
+  // From a blank page, so that the time counts this page only.
+  await t.request('POST', t.s('/url'), { url: 'about:blank' });
+  const t0 = Date.now();
+  await t.request('POST', t.s('/url'), { url: pathToFileURL(file3000).href });
+  const tLoaded = Date.now();
+  for (let i = 0; i < 500; ++i) {
+    const st = await run(`const v = window.cfverifyViewer; return {errors: v ? v.errors : ['no viewer object'],
+      drawn: !!(v && v.ready && v.timing.firstFrame !== null)};`);
+    if (st.errors.length) fail(`the 3,000-state page reported errors: ${st.errors.join('; ')}`);
+    if (st.drawn) break;
+    await sleep(20);
+  }
+  const tDrawn = Date.now();
+  await t.clickNode(target);
+  let selected = null;
+  for (let i = 0; i < 100; ++i) {
+    selected = await run('return window.cfverifyViewer.selection;');
+    if (selected && selected.id === target) break;
+    await sleep(20);
+  }
+  const t1 = Date.now();
+  const timing = await run(`const e = performance.getEntriesByType('navigation')[0];
+    return {...window.cfverifyViewer.timing, origin: performance.timeOrigin, domInteractive: e.domInteractive,
+      loaded: e.loadEventEnd};`);
+  const round = (x) => Math.round(x);
+  console.log(`3,000-state page: navigation started ${round(timing.origin - t0)} ms after the request, the load ` +
+    `returned at ${tLoaded - t0} ms`);
+  console.log(`3,000-state page: ${big.graph.nodes.length} states, ${big.graph.arcs.length} arcs, ${(bytes / 1e6).toFixed(1)} MB; ` +
+    `drawn ${tDrawn - t0} ms, a click selected a state at ${t1 - t0} ms after the request; in the page: ` +
+    `parse ${round(timing.parse)} ms, layout ${round(timing.layout)} ms, graph ${round(timing.graph)} ms, ` +
+    `ready at ${round(timing.ready)} ms, DOM interactive at ${round(timing.domInteractive)} ms, loaded at ` +
+    `${round(timing.loaded)} ms, drawn and free for input at ${round(timing.interactive)} ms (since navigation)`);
+  // The page's own clock, from the navigation's start (the file read included): drawn and free
+  // for input within 3 s, a click on a state answered within 0.3 s. The WebDriver round trips
+  // (the wall times above) add to it but are no part of the page.
+  const click = timing.lastClick || { event: NaN, answered: NaN };
+  console.log(`3,000-state page: the click came at ${round(click.event)} ms and was answered at ${round(click.answered)} ms`);
+  check(big.graph.nodes.length >= 3000 && timing.interactive < 3000,
+    `the ${big.graph.nodes.length}-state page is drawn and free for input ${round(timing.interactive)} ms after its navigation started (< 3000 ms)`);
+  check(selected && selected.id === target && click.answered - click.event < 300,
+    `a click on state ${target} selects it in ${round(click.answered - click.event)} ms (< 300 ms)`);
+  const z0 = await run('return window.cfverifyViewer.graph.zoom();');
+  await t.wheelAt(t.centre(await t.nodeBox(target)), -240);
+  await sleep(100);
+  const z1 = await run('return window.cfverifyViewer.graph.zoom();');
+  check(z1 > z0, `the 3,000-state graph zooms with the wheel (${z0.toFixed(3)} -> ${z1.toFixed(3)})`);
+}
+
 async function main() {
   const generator = arg('--page-generator');
+  generated = arg('--generated-page') ? resolve(arg('--generated-page')) : null;
+  if (generated && !existsSync(generated)) { console.error(`browser_test: no ${generated}`); return 2; }
   const out = resolve(arg('--out') || join(tmpdir(), 'cfverify-viewer-browser-test'));
   if (!generator) { console.error('usage: browser_test.mjs --page-generator EXE --out DIR'); return 2; }
   const chromium = which([process.env.CHROMIUM, 'chromium', 'chromium-browser']);
@@ -244,6 +504,21 @@ async function main() {
       return Object.values(e)[0];
     };
     const click = async (css) => request(port, 'POST', s(`/element/${await find(css)}/click`), {});
+    // Real pointer input at viewport coordinates (CSS px): the graph is a canvas.
+    const pointer = (actions) => request(port, 'POST', s('/actions'), { actions: [{ type: 'pointer', id: 'mouse',
+      parameters: { pointerType: 'mouse' }, actions }] });
+    const moveTo = (p) => pointer([{ type: 'pointerMove', duration: 0, x: Math.round(p.x), y: Math.round(p.y),
+      origin: 'viewport' }]);
+    const clickAt = (p) => pointer([{ type: 'pointerMove', duration: 0, x: Math.round(p.x), y: Math.round(p.y),
+      origin: 'viewport' }, { type: 'pointerDown', button: 0 }, { type: 'pointerUp', button: 0 }]);
+    const wheelAt = (p, deltaY) => request(port, 'POST', s('/actions'), { actions: [{ type: 'wheel', id: 'wheel',
+      actions: [{ type: 'scroll', x: Math.round(p.x), y: Math.round(p.y), deltaX: 0, deltaY, duration: 0,
+        origin: 'viewport' }] }] });
+    const nodeBox = (id) => run('return window.cfverifyViewer.graph.nodeBox(arguments[0]);', [id]);
+    const centre = (b) => ({ x: b.x + b.width / 2, y: b.y + b.height / 2 });
+    const clickNode = async (id) => clickAt(centre(await nodeBox(id)));
+    const clickArc = async (index) => clickAt(await run('return window.cfverifyViewer.graph.arcPoint(arguments[0]);', [index]));
+    const typeInto = async (css, text) => request(port, 'POST', s(`/element/${await find(css)}/value`), { text });
     const screenshot = async (name) => {
       const png = Buffer.from(await request(port, 'GET', s('/screenshot')), 'base64');
       writeFileSync(join(out, name), png);
@@ -282,7 +557,7 @@ async function main() {
     const check = (ok, what) => { checks.push({ ok, what }); console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); };
 
     // 1. A node: the robot in that state.
-    await click('[data-node="1"]');
+    await clickNode(1);
     const afterNode = await run('return window.cfverifyViewer.selection;');
     check(afterNode && afterNode.kind === 'node' && afterNode.id === 1, `click on node 1 selected it (${JSON.stringify(afterNode)})`);
     await sleep(300);
@@ -334,9 +609,18 @@ async function main() {
     await click('[data-config="0"]');
     const back = await run("return window.cfverifyViewer.bodyPose('A');");
     check(near(back, poseBefore), 'configuration 0 puts A back at the state\'s pose');
+    // The other configurations as ghosts of A in the 3-D view: a click on one shows it.
+    const ghosts = await run('return window.cfverifyViewer.ghostCount();');
+    check(ghosts === 2, `the 3-D view draws a ghost of A at each other configuration (${ghosts} of 2)`);
+    await clickAt(await run('return window.cfverifyViewer.ghostPoint(2);'));
+    await sleep(100);
+    const byGhost = await run(`const v = window.cfverifyViewer; return {configuration: v.configuration, pose: v.bodyPose('A'),
+      ghosts: v.ghostCount(), selected: [...document.querySelectorAll('#configs .config.selected')].map((e) => e.dataset.config)};`);
+    check(byGhost.configuration === 2 && near(byGhost.pose, afterConfig.expected.A) && byGhost.selected[0] === '2' &&
+      byGhost.ghosts === 2, `a click on the ghost of configuration 2 shows it (configuration ${byGhost.configuration})`);
 
     // An infeasible node: A alone at its configuration, the robot as a ghost.
-    await click('[data-node="3"]');
+    await clickNode(3);
     const ghost = await run(`return {selection: window.cfverifyViewer.selection,
       info: document.getElementById('info').textContent,
       configs: getComputedStyle(document.getElementById('configs')).display};`);
@@ -345,7 +629,7 @@ async function main() {
     check(ghost.configs === 'none', 'the infeasible node lists no configurations');
 
     // 2. A feasible arc: its witness motion plays with the slider.
-    await click('[data-arc="0"]');
+    await clickArc(0);
     const afterArc = await run(`const v = window.cfverifyViewer;
       return {selection: v.selection, slider: !document.getElementById('slider').disabled,
               max: Number(document.getElementById('slider').max),
@@ -370,14 +654,14 @@ async function main() {
     check(moved > 0.002, `the robot moved between the node and the motion's end (${(100 * moved).toFixed(2)} % of the canvas changed)`);
 
     // 3. The infeasible arc and the slider.
-    await click('[data-arc="1"]');
+    await clickArc(1);
     const infeasible = await run(`return {selection: window.cfverifyViewer.selection,
       slider: document.getElementById('slider').disabled, info: document.getElementById('info').textContent};`);
     check(infeasible.selection.index === 1 && infeasible.slider && /infeasible/.test(infeasible.info),
       'the infeasible arc shows its reason and no motion');
     // The picture for the docs: the first arc's motion at its first frame (four contacts),
     // the pointer moved off the graph so that no tooltip covers it.
-    await click('[data-arc="0"]');
+    await clickArc(0);
     await run('window.cfverifyViewer.stop(); window.cfverifyViewer.setFrame(0);');
     await request(port, 'POST', s('/actions'), { actions: [{ type: 'pointer', id: 'mouse',
       parameters: { pointerType: 'mouse' },
@@ -404,13 +688,13 @@ async function main() {
     const segmentLabel = () => run("return document.getElementById('plan-segment').textContent;");
     const panel = await run(`const p = document.getElementById('plan-panel');
       const d = JSON.parse(document.getElementById('cfverify-data').textContent).plan;
-      const ids = (css) => [...document.querySelectorAll(css)].map((e) => Number(e.dataset.node));
+      const g = window.cfverifyViewer.graph;
       return {display: getComputedStyle(p).display, visible: p.offsetParent !== null, data: {states: d.states,
         goal: d.goal, duration: d.duration, segments: d.segments.length},
         chips: [...document.querySelectorAll('#plan-segments .segment')].map((e) => e.textContent),
-        passed: ids('.node.plan-state'), goals: ids('.node.plan-goal'),
-        goalText: document.querySelector('.node.plan-goal text').textContent,
-        arcs: [...document.querySelectorAll('.arc.plan-arc')].map((e) => Number(e.dataset.arc)),
+        passed: g.shownStates('plan-state'), goals: g.shownStates('plan-goal'),
+        goalText: g.label(1),
+        arcs: g.shownArcs('plan-arc'),
         max: Number(document.getElementById('plan-slider').max), plan: window.cfverifyViewer.plan,
         text: document.getElementById('plan-segment').textContent,
         selection: window.cfverifyViewer.selection};`);
@@ -497,7 +781,7 @@ async function main() {
     await click('[data-speed="1"]');
 
     // The graph still works: a node, then the plan again.
-    await click('[data-node="1"]');
+    await clickNode(1);
     const nodeOnPlan = await run(`return {selection: window.cfverifyViewer.selection, plan: window.cfverifyViewer.plan,
       info: document.getElementById('info').textContent};`);
     check(nodeOnPlan.selection.kind === 'node' && nodeOnPlan.selection.id === 1 && !nodeOnPlan.plan.playing &&
@@ -508,6 +792,13 @@ async function main() {
     check(backToPlan.kind === 'plan', 'Play shows the plan again');
     const planErrors = await run('return window.cfverifyViewer.errors;');
     check(planErrors.length === 0, `the plan page caught no error (${planErrors.join('; ')})`);
+
+    if (generated) {
+      await generatedPage(generated, { run, open, check, click, clickAt, clickNode, moveTo, wheelAt, nodeBox, centre,
+        typeInto, screenshot, canvasImage, rects });
+      await largePage(generated, out, { run, check, clickNode, wheelAt, nodeBox, centre, s,
+        request: (method, path, body) => request(port, method, path, body) });
+    }
 
     await readLog();
     const errors = logs.filter((e) => e.level === 'SEVERE');

@@ -12,7 +12,7 @@ if(NOT CFVERIFY_NODE)
                       "Run scripts/install-deps.sh as root (it installs nodejs and npm and runs "
                       "`npm ci` in viewer/).")
 endif()
-foreach(package three esbuild)
+foreach(package three esbuild d3-zoom d3-selection)
   if(NOT EXISTS ${viewer_dir}/node_modules/${package}/package.json)
     message(FATAL_ERROR "cfverify: viewer/node_modules/${package} is missing; the viewer page is "
                         "built from it. Run scripts/install-deps.sh as root, or `npm ci` in "
@@ -55,9 +55,26 @@ if(CFVERIFY_BUILD_TESTS)
   target_link_libraries(cfverify_viewer_test_page PRIVATE cfverify::viewer cfverify::data_dir)
   # Drives that page in headless Chromium through chromedriver (viewer/test/browser_test.mjs);
   # exit code 77 (skipped) only when chromium or chromedriver is not installed.
+  # Outside the sanitizer build, also a real generated graph of about 300 states: the page that
+  # `cfverify verify` writes for data/scenarios/test/agh_8gon_auto150.yaml (about 12 s; the
+  # test makes a 3,000-state page from it). The sanitizers check C++, not the page.
+  set(generated_page_args "")
+  if(NOT CFVERIFY_SANITIZE)
+    set(generated_dir ${CMAKE_CURRENT_BINARY_DIR}/browser_test_generated)
+    add_test(NAME cfverify_viewer_generated_page
+             COMMAND $<TARGET_FILE:cfverify> verify
+                     ${CFVERIFY_DATA_DIR}/scenarios/test/agh_8gon_auto150.yaml -o ${generated_dir})
+    set_tests_properties(cfverify_viewer_generated_page PROPERTIES
+                         FIXTURES_SETUP viewer_generated_page TIMEOUT 240)
+    set(generated_page_args --generated-page ${generated_dir}/viewer.html)
+  endif()
   add_test(NAME cfverify_viewer_browser_test
            COMMAND ${CFVERIFY_NODE} ${viewer_dir}/test/browser_test.mjs
                    --page-generator $<TARGET_FILE:cfverify_viewer_test_page>
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/browser_test)
-  set_tests_properties(cfverify_viewer_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/browser_test ${generated_page_args})
+  set_tests_properties(cfverify_viewer_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  if(NOT CFVERIFY_SANITIZE)
+    set_tests_properties(cfverify_viewer_browser_test PROPERTIES
+                         FIXTURES_REQUIRED viewer_generated_page)
+  endif()
 endif()

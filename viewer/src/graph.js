@@ -37,76 +37,82 @@ const known = (v) => v !== null && v !== undefined;
 export function layoutLayers(nodes, arcs, sweeps = 8) {
   const dofs = [...new Set(nodes.filter((n) => known(n.dof)).map((n) => n.dof))].sort((a, b) => a - b);
   const layerOfDof = new Map(dofs.map((d, i) => [d, i]));
-  const layers = dofs.map(() => []);
   const layerDof = [...dofs];
-  if (nodes.some((n) => !known(n.dof))) { layers.push([]); layerDof.push(null); }
-  const layerOf = new Map();
-  for (const n of nodes) {
-    const l = known(n.dof) ? layerOfDof.get(n.dof) : layers.length - 1;
-    layers[l].push(n.id);
-    layerOf.set(n.id, l);
-  }
-  for (const layer of layers) layer.sort((a, b) => a - b);
-  // Neighbours in the layer above and below, once.
-  const up = new Map(nodes.map((n) => [n.id, []]));
-  const down = new Map(nodes.map((n) => [n.id, []]));
-  const adjacent = [];  // arcs between adjacent layers, as [upper id, lower id]
+  if (nodes.some((n) => !known(n.dof))) layerDof.push(null);
+  const numLayers = layerDof.length;
+  // Nodes by index (0 .. N-1) in typed arrays: a 3,000-state graph sorts in milliseconds.
+  const N = nodes.length;
+  const index = new Map(nodes.map((n, i) => [n.id, i]));
+  const layerOf = new Int32Array(N);
+  const layers = layerDof.map(() => []);
+  nodes.forEach((n, i) => {
+    layerOf[i] = known(n.dof) ? layerOfDof.get(n.dof) : numLayers - 1;
+    layers[layerOf[i]].push(i);
+  });
+  for (const layer of layers) layer.sort((a, b) => nodes[a].id - nodes[b].id);
+  // Neighbours in the layer above and below, and the arcs between adjacent layers per upper
+  // layer (as [upper, lower] index pairs).
+  const up = nodes.map(() => []);
+  const down = nodes.map(() => []);
+  const adjacent = layerDof.map(() => []);
   for (const a of arcs) {
-    if (!layerOf.has(a.from) || !layerOf.has(a.to)) continue;
-    const lf = layerOf.get(a.from);
-    const lt = layerOf.get(a.to);
-    if (Math.abs(lf - lt) !== 1) continue;
-    const [u, w] = lf < lt ? [a.from, a.to] : [a.to, a.from];
-    down.get(u).push(w);
-    up.get(w).push(u);
-    adjacent.push([u, w]);
+    const f = index.get(a.from);
+    const t = index.get(a.to);
+    if (f === undefined || t === undefined || Math.abs(layerOf[f] - layerOf[t]) !== 1) continue;
+    const [u, w] = layerOf[f] < layerOf[t] ? [f, t] : [t, f];
+    down[u].push(w);
+    up[w].push(u);
+    adjacent[layerOf[u]].push(u, w);
   }
-  const position = new Map();
-  const renumber = () => layers.forEach((layer) => layer.forEach((id, i) => position.set(id, i)));
-  renumber();
-  const crossings = () => countCrossings(adjacent, position, layerOf, layers.length);
+  const position = new Float64Array(N);
+  const place = (layer) => layer.forEach((i, k) => { position[i] = k; });
+  layers.forEach(place);
+  const crossings = () => countCrossings(adjacent, position);
   const crossingsById = crossings();
   let best = crossingsById;
   let bestLayers = layers.map((l) => [...l]);
+  const key = new Float64Array(N);
   for (let sweep = 0; sweep < sweeps && best > 0; ++sweep) {
     const goingDown = sweep % 2 === 0;
     const order = layers.map((_, i) => i);
     if (!goingDown) order.reverse();
     for (const l of order.slice(1)) {
-      const key = new Map();
-      for (const id of layers[l]) {
-        const adj = (goingDown ? up : down).get(id);
-        key.set(id, adj.length ? adj.reduce((s, m) => s + position.get(m), 0) / adj.length
-                               : position.get(id));
+      for (const i of layers[l]) {
+        const adj = goingDown ? up[i] : down[i];
+        let sum = 0;
+        for (const m of adj) sum += position[m];
+        key[i] = adj.length ? sum / adj.length : position[i];
       }
-      layers[l].sort((a, b) => key.get(a) - key.get(b) || position.get(a) - position.get(b));
-      layers[l].forEach((id, i) => position.set(id, i));
+      layers[l].sort((a, b) => key[a] - key[b] || position[a] - position[b]);
+      place(layers[l]);
     }
     const c = crossings();
     if (c < best) { best = c; bestLayers = layers.map((layer) => [...layer]); }
   }
-  return { layers: bestLayers, layerDof, crossings: best, crossingsById };
+  return { layers: bestLayers.map((l) => l.map((i) => nodes[i].id)), layerDof, crossings: best, crossingsById };
 }
 
-// Crossings between arcs joining adjacent layers, with each layer in the order `position`
-// gives: per pair of layers, the inversions of the lower ends when the arcs are sorted by their
-// upper ends (a Fenwick tree, O(E log V)).
-export function countCrossings(adjacent, position, layerOf, numLayers) {
-  const byLayer = Array.from({ length: numLayers }, () => []);
-  for (const [u, w] of adjacent) byLayer[layerOf.get(u)].push([position.get(u), position.get(w)]);
+// Crossings between arcs joining adjacent layers, with the nodes at `position`: per pair of
+// layers (adjacent[l]: flat [upper, lower] index pairs), the inversions of the lower ends when
+// the arcs are sorted by their upper ends (a Fenwick tree, O(E log V)).
+export function countCrossings(adjacent, position) {
   let total = 0;
-  for (const pairs of byLayer) {
-    if (pairs.length < 2) continue;
-    pairs.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
-    const size = 1 + Math.max(...pairs.map((p) => p[1]));
-    const tree = new Array(size + 1).fill(0);
-    let seen = 0;
-    for (const [, w] of pairs) {
+  for (const flat of adjacent) {
+    const m = flat.length / 2;
+    if (m < 2) continue;
+    let width = 1;
+    for (let j = 1; j < flat.length; j += 2) width = Math.max(width, position[flat[j]] + 1);
+    // One number per arc, ordered by upper end then lower end.
+    const keys = new Float64Array(m);
+    for (let j = 0; j < m; ++j) keys[j] = position[flat[2 * j]] * width + position[flat[2 * j + 1]];
+    keys.sort();
+    const tree = new Int32Array(width + 1);
+    for (let j = 0; j < m; ++j) {
+      const w = keys[j] % width;
       let notAbove = 0;  // earlier arcs whose lower end is at or left of w
       for (let i = w + 1; i > 0; i -= i & -i) notAbove += tree[i];
-      total += seen - notAbove;
-      for (let i = w + 1; i <= size; i += i & -i) tree[i] += 1;
-      ++seen;
+      total += j - notAbove;
+      for (let i = w + 1; i <= width; i += i & -i) tree[i] += 1;
     }
   }
   return total;

@@ -471,28 +471,32 @@ function main() {
     { key: 'message', title: 'message', width: 'minmax(120px, 1fr)', value: (r) => r.a.message || '',
       text: (r) => r.a.message || '' },
   ];
+  // One table per tab, in its own box; the other tab's box is hidden.
+  const box = (name) => {
+    const d = document.createElement('div');
+    d.className = 'table-box';
+    d.dataset.table = name;
+    $('table').appendChild(d);
+    return d;
+  };
   const tables = {
-    states: new Table(document.createElement('div'), stateColumns,
+    states: new Table(box('states'), stateColumns,
       { rowKey: (n) => `n${n.id}`, onClick: (n) => selectNode(n.id, true) }),
-    arcs: new Table(document.createElement('div'), arcColumns,
+    arcs: new Table(box('arcs'), arcColumns,
       { rowKey: (r) => `a${r.index}`, onClick: (r) => selectArc(r.index, true) }),
   };
   let tab = 'states';
   const showTab = (name) => {
     tab = name;
-    $('table').replaceChildren(tables[name].head, tables[name].body);
+    for (const d of document.querySelectorAll('#table .table-box')) {
+      d.style.display = d.dataset.table === name ? 'flex' : 'none';
+    }
     for (const b of document.querySelectorAll('#table-tabs button')) b.classList.toggle('current', b.dataset.tab === name);
     updateCount();
-    tables[name].draw();
+    // A hidden table cannot scroll: its selected row (chosen while hidden) comes into view now.
+    tables[name].select(tables[name].selectedKey);
   };
-  // The table not shown keeps its head and body in a detached holder.
-  for (const t of Object.values(tables)) t.home = t.head.parentElement;
-  const switchTab = (name) => {
-    if (name === tab) return;
-    tables[tab].home.replaceChildren(tables[tab].head, tables[tab].body);
-    showTab(name);
-  };
-  for (const b of document.querySelectorAll('#table-tabs button')) b.addEventListener('click', () => switchTab(b.dataset.tab));
+  for (const b of document.querySelectorAll('#table-tabs button')) b.addEventListener('click', () => showTab(b.dataset.tab));
   const updateCount = () => {
     $('table-count').textContent = `${tables[tab].rows.length} ${tab} shown`;
   };

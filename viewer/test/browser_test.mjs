@@ -290,7 +290,7 @@ async function generatedPage(file, t) {
   await sleep(200);
   const found = await run(`const v = window.cfverifyViewer; const g = v.graph; const r = document.getElementById('graph').getBoundingClientRect();
     const b = g.nodeBox(arguments[0]); return {selection: v.selection, sel: g.hasFlag(arguments[0], 'sel'),
-    info: document.getElementById('info').textContent, row: (document.querySelector('.table-row.selected') || {}).dataset,
+    info: document.getElementById('info').textContent, row: (document.querySelector('.table-box[data-table="states"] .table-row.selected') || {}).dataset,
     inView: b.x >= r.left && b.x + b.width <= r.right && b.y >= r.top && b.y + b.height <= r.bottom, zoom: g.zoom(),
     result: document.getElementById('search-result').textContent};`, [wanted.id]);
   check(found.selection && found.selection.kind === 'node' && found.selection.id === wanted.id && found.sel &&
@@ -339,15 +339,16 @@ async function generatedPage(file, t) {
 
   // The table: sort by id, descending on a second click; a click on a row selects the state
   // in the graph and shows it in the 3-D view.
-  await t.click('.table-col[data-col="id"]');
-  await t.click('.table-col[data-col="id"]');
-  const firstRow = await run("return document.querySelector('#table .table-row').dataset.key;");
+  await t.click('.table-box[data-table="states"] .table-col[data-col="id"]');
+  await t.click('.table-box[data-table="states"] .table-col[data-col="id"]');
+  const firstRow = await run(`return document.querySelector('.table-box[data-table="states"] .table-row').dataset.key;`);
   const maxId = Math.max(...nodes.map((n) => n.id));
   check(firstRow === `n${maxId}`, `a second click on "id" sorts the states by id, descending (first row ${firstRow})`);
-  await t.click('.table-col[data-col="status"]');
-  const statusRows = await run("return [...document.querySelectorAll('#table .table-row')].slice(0, 3).map((r) => r.dataset.key);");
+  await t.click('.table-box[data-table="states"] .table-col[data-col="status"]');
+  const statusRows = await run(`return [...document.querySelectorAll('.table-box[data-table="states"] .table-row')]
+    .slice(0, 3).map((r) => r.dataset.key);`);
   const rowId = Number(statusRows[1].slice(1));
-  await t.click(`#table .table-row[data-key="n${rowId}"]`);
+  await t.click(`.table-box[data-table="states"] .table-row[data-key="n${rowId}"]`);
   await sleep(150);
   const picked = await run(`const v = window.cfverifyViewer; return {selection: v.selection, A: v.bodyPose('A'),
     sel: v.graph.hasFlag(arguments[0], 'sel')};`, [rowId]);
@@ -355,21 +356,27 @@ async function generatedPage(file, t) {
   check(picked.selection.id === rowId && picked.sel && picked.A.every((x, i) => Math.abs(x - stateA[i]) < 1e-6),
     `a click on state ${rowId}'s row selects it in the graph and poses A there`);
   await t.click('#table-tabs button[data-tab="arcs"]');
-  const feasibleArc = arcs.findIndex((a) => a.status === 'feasible' && a.motion !== null);
-  if (feasibleArc >= 0) {
-    await t.click('.table-col[data-col="status"]');
-    const key = `a${feasibleArc}`;
-    const present = await run(`const rows = [...document.querySelectorAll('#table .table-row')].map((r) => r.dataset.key);
-      return rows.includes(arguments[0]);`, [key]);
-    if (!present) await run("window.cfverifyViewer.selectArc(arguments[0], true);", [feasibleArc]);
-    await t.click(`#table .table-row[data-key="${key}"]`);
+  // Sorted by status, the feasible arcs not reached come first: the first row with a motion.
+  await t.click('.table-box[data-table="arcs"] .table-col[data-col="status"]');
+  const arcKeys = await run(`return [...document.querySelectorAll('.table-box[data-table="arcs"] .table-row')]
+    .map((r) => r.dataset.key);`);
+  const arcRow = arcKeys.map((k) => Number(k.slice(1))).find((i) => arcs[i].motion !== null && arcs[i].motion !== undefined);
+  check(arcRow !== undefined, `the arcs table sorted by status shows an arc with a motion first (${arcKeys.slice(0, 3)})`);
+  if (arcRow !== undefined) {
+    await t.click(`.table-box[data-table="arcs"] .table-row[data-key="a${arcRow}"]`);
     await sleep(150);
     const arcSel = await run("return {selection: window.cfverifyViewer.selection, slider: !document.getElementById('slider').disabled};");
-    check(arcSel.selection.kind === 'arc' && arcSel.selection.index === feasibleArc && arcSel.slider,
-      `a click on arc ${arcs[feasibleArc].from} -> ${arcs[feasibleArc].to}'s row selects it and loads its motion`);
+    check(arcSel.selection.kind === 'arc' && arcSel.selection.index === arcRow && arcSel.slider,
+      `a click on arc ${arcs[arcRow].from} -> ${arcs[arcRow].to}'s row selects it and loads its motion`);
     await run('window.cfverifyViewer.stop();');
   }
+  // A state selected while the arcs are shown: back on the states, its row is in view (the
+  // rows are sorted by status, the reachable ones last, below the rows in view).
+  await run('window.cfverifyViewer.selectNode(arguments[0]);', [target]);
   await t.click('#table-tabs button[data-tab="states"]');
+  const backRow = await run(`return (document.querySelector('.table-box[data-table="states"] .table-row.selected') || {}).dataset;`);
+  check(backRow && backRow.key === `n${target}`,
+    `state ${target}, selected while the arcs table was shown, has its row in view on the states tab`);
 
   // The picture for the docs: the start state (with its configurations as ghosts) beside the
   // whole graph.

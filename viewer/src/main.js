@@ -80,7 +80,9 @@ function main() {
 
   let scene = null;
   try {
+    const tScene = performance.now();
     scene = new Scene($('scene'), data);
+    api.timing.scene = performance.now() - tScene;
   } catch (e) {
     const box = $('scene-error');
     box.style.display = 'flex';
@@ -591,8 +593,10 @@ function main() {
       : matches.length ? `${matches.length} match${matches.length > 1 ? 'es' : ''} (Enter)` : 'no match';
   });
 
+  const tTables = performance.now();
   showTab('states');
   applyFilters();
+  api.timing.tables = performance.now() - tTables;
 
   if (plan) {
     $('plan-panel').classList.add('shown');
@@ -632,7 +636,9 @@ function main() {
     setPlanTime(0);
   } else {
     const first = graph.start ?? graph.nodes.find((n) => data.states[String(n.id)])?.id;
+    const tSelect = performance.now();
     if (first !== undefined && first !== null) selectNode(first);
+    api.timing.select = performance.now() - tSelect;
   }
   scene.view('all');
   api.timing.ready = performance.now();

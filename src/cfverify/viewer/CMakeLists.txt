@@ -72,7 +72,9 @@ if(CFVERIFY_BUILD_TESTS)
            COMMAND ${CFVERIFY_NODE} ${viewer_dir}/test/browser_test.mjs
                    --page-generator $<TARGET_FILE:cfverify_viewer_test_page>
                    --out ${CMAKE_CURRENT_BINARY_DIR}/browser_test ${generated_page_args})
-  set_tests_properties(cfverify_viewer_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Alone (RUN_SERIAL): it measures how fast a 3,000-state page becomes interactive.
+  set_tests_properties(cfverify_viewer_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                       RUN_SERIAL TRUE)
   if(NOT CFVERIFY_SANITIZE)
     set_tests_properties(cfverify_viewer_browser_test PROPERTIES
                          FIXTURES_REQUIRED viewer_generated_page)

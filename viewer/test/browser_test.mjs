@@ -230,10 +230,10 @@ async function generatedPage(file, t) {
   const count = (pred) => nodes.filter(pred).length;
   await t.open(file);
   const areas = await t.rects();
-  const shown = await run('return window.cfverifyViewer.graph.shownStates().length;');
+  const drawn = await run('return window.cfverifyViewer.graph.shownStates().length;');
   const timing = await run('return window.cfverifyViewer.timing;');
   console.log(`generated graph: ${nodes.length} states, ${arcs.length} arcs; page timing ${JSON.stringify(timing)}`);
-  check(nodes.length >= 300 && shown === nodes.length, `the generated graph's ${nodes.length} states are drawn (${shown})`);
+  check(nodes.length >= 300 && drawn === nodes.length, `the generated graph's ${nodes.length} states are drawn (${drawn})`);
   check(timing.crossings < timing.crossingsById,
     `the layout has fewer crossings than the states in id order (${timing.crossings} against ${timing.crossingsById})`);
   const stats = analyse(await t.screenshot('generated.png'), areas.graph);
@@ -378,10 +378,14 @@ async function generatedPage(file, t) {
   check(backRow && backRow.key === `n${target}`,
     `state ${target}, selected while the arcs table was shown, has its row in view on the states tab`);
 
-  // The picture for the docs: the start state (with its configurations as ghosts) beside the
-  // whole graph.
+  // The picture for the README and the docs: the whole graph beside the reachable state (but
+  // the start) with the most configurations, drawn as ghosts of A.
+  const configurations = (n) => ((data.states[String(n.id)] || {}).configurations || []).length;
+  const shown = reachable.reduce((a, b) => (configurations(b) > configurations(a) ? b : a), reachable[0]);
+  await run("document.getElementById('search').value = ''; document.getElementById('search-result').textContent = '';");
   await t.click('#fit');
-  if (data.graph.start !== null) await run('window.cfverifyViewer.selectNode(arguments[0]);', [data.graph.start]);
+  if (shown) await run('window.cfverifyViewer.selectNode(arguments[0]);', [shown.id]);
+  await t.click('#view-parts');
   await t.moveTo({ x: 2, y: 2 });
   await sleep(300);
   await t.screenshot('viewer-generated.png');

@@ -1,9 +1,11 @@
 """Tests of python3 -m cfverify.sweep on local Dask clusters: the same rows whatever the number
 of workers, placements out of reach without a feasible state, a worker killed in the middle
 rescheduled without losing or repeating a placement, a killed sweep resumed to the rows of an
-uninterrupted one, a failed placement as a row with its error."""
+uninterrupted one, a failed placement as a row with its error; and on an existing cluster
+(--scheduler), a scheduler and workers started as separate processes, as on other machines."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -116,6 +118,58 @@ def test_a_killed_sweep_resumes_to_the_same_rows(reference):
         stderr = run_sweep(d, "--workers", "2", "--resume")
         assert f"{len(before)} done" in stderr
         assert rows(d) == reference[1]
+
+
+def start_cluster(folder, workers):
+    """A dask-scheduler on a free port of 127.0.0.1 and `workers` dask-worker processes of one
+    thread, each started as its own command; returns the processes and the address."""
+    scheduler_file = os.path.join(folder, "scheduler.json")
+    common = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host",
+                               "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
+                               scheduler_file], **common)]
+    t0 = time.monotonic()
+    address = None
+    while address is None:
+        assert procs[0].poll() is None, "dask-scheduler exited"
+        assert time.monotonic() - t0 < 60, "dask-scheduler wrote no scheduler file in 60 s"
+        try:
+            with open(scheduler_file) as f:
+                address = json.load(f)["address"]
+        except (OSError, ValueError, KeyError):
+            time.sleep(0.1)
+    for i in range(workers):
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--nworkers", "1", "--no-dashboard", "--local-directory",
+             os.path.join(folder, f"worker{i}")], **common))
+    return procs, address
+
+
+def test_an_existing_cluster_gives_the_same_rows(reference):
+    with tempfile.TemporaryDirectory() as d:
+        procs, address = start_cluster(d, 2)
+        try:
+            out = os.path.join(d, "out")
+            run_sweep(out, "--scheduler", address)
+            assert rows(out) == reference[1]
+            # The cluster's scheduler ran the 9 placements, and the sweep left the cluster running.
+            from distributed import Client
+            with Client(address, timeout=30) as client:
+                counts = client.run_on_scheduler(lambda dask_scheduler: {
+                    name: dict(prefix.state_counts)
+                    for name, prefix in dask_scheduler.task_prefixes.items()})
+            assert counts["placement"].get("memory") == 9, counts  # each computed once
+            assert all(p.poll() is None for p in procs)
+        finally:
+            for p in procs:
+                os.killpg(p.pid, signal.SIGTERM)
+            for p in procs:
+                try:
+                    p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
 
 
 def test_a_failed_placement_is_a_row_with_its_error():

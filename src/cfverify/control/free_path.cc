@@ -52,6 +52,33 @@ std::optional<VectorXd> SolveNear(const ControllerModel& m, ControllerWorkspace&
   return std::nullopt;
 }
 
+std::optional<std::pair<MotionStatus, std::string>> CheckArm(const ControllerModel& m,
+                                                             ControllerWorkspace& ws,
+                                                             const VectorXd& q,
+                                                             std::string_view what,
+                                                             Matrix6d* JsJst) {
+  const HeldPart& arm = *m.held();
+  const ControllerParams& P = m.params();
+  if (!arm.robot().IsWithinLimits(q)) {
+    return std::pair{MotionStatus::kJointLimit, StrCat(what, ": a joint is beyond its limits")};
+  }
+  robot::ComputeJacobian(arm.robot(), *ws.robot_ws, q, arm.X_tip_C(), &ws.J);
+  const double sigma = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, JsJst);
+  if (sigma < P.singular_value_min) {
+    return std::pair{MotionStatus::kSingularity,
+                     StrCat(what, ": the scaled Jacobian's smallest singular value ", sigma,
+                            " is below ", P.singular_value_min)};
+  }
+  if (P.check_link_collisions) {
+    if (auto hit = robot::FindFirstCollision(arm.scene(), *ws.collision_ws, q)) {
+      return std::pair{
+          MotionStatus::kLinkCollision,
+          StrCat(what, ": link collision: '", hit->first_name, "' with '", hit->second_name, "'")};
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace internal
 
 using internal::InterpolatePose;
@@ -78,22 +105,8 @@ FreePathResult RunFreePath(const ControllerModel& m, ControllerWorkspace& ws,
       res.message = std::move(message);
       return false;
     };
-    if (!arm.robot().IsWithinLimits(q)) {
-      return fail(MotionStatus::kJointLimit, "free path: a joint is beyond its limits");
-    }
-    robot::ComputeJacobian(arm.robot(), *ws.robot_ws, q, arm.X_tip_C(), &ws.J);
-    const double sigma = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, &JsJst);
-    if (sigma < P.singular_value_min) {
-      return fail(MotionStatus::kSingularity,
-                  StrCat("free path: the scaled Jacobian's smallest singular value ", sigma,
-                         " is below ", P.singular_value_min));
-    }
-    if (P.check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(arm.scene(), *ws.collision_ws, q)) {
-        return fail(MotionStatus::kLinkCollision,
-                    StrCat("free path: link collision: '", hit->first_name, "' with '",
-                           hit->second_name, "'"));
-      }
+    if (auto failed = internal::CheckArm(m, ws, q, "free path", &JsJst)) {
+      return fail(failed->first, std::move(failed->second));
     }
     const Pose X_WA = arm.PoseOfA(*ws.robot_ws, q);
     contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),

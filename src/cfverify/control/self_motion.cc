@@ -50,22 +50,8 @@ SelfMotionResult RunSelfMotion(const ControllerModel& m, ControllerWorkspace& ws
   // The checks of a controller step, with `cf` as the CF A must be in. Leaves the scaled
   // Jacobian at q and its Gram matrix in ws.Js, JsJst.
   auto check = [&]() -> bool {
-    if (!arm.robot().IsWithinLimits(q)) {
-      return fail(MotionStatus::kJointLimit, "self-motion: a joint is beyond its limits");
-    }
-    robot::ComputeJacobian(arm.robot(), *ws.robot_ws, q, arm.X_tip_C(), &ws.J);
-    const double sigma = ScaledJacobianSigmaMin(ws.J, P.arm_length, &ws.Js, &JsJst);
-    if (sigma < P.singular_value_min) {
-      return fail(MotionStatus::kSingularity,
-                  StrCat("self-motion: the scaled Jacobian's smallest singular value ", sigma,
-                         " is below ", P.singular_value_min));
-    }
-    if (P.check_link_collisions) {
-      if (auto hit = robot::FindFirstCollision(arm.scene(), *ws.collision_ws, q)) {
-        return fail(MotionStatus::kLinkCollision,
-                    StrCat("self-motion: link collision: '", hit->first_name, "' with '",
-                           hit->second_name, "'"));
-      }
+    if (auto failed = internal::CheckArm(m, ws, q, "self-motion", &JsJst)) {
+      return fail(failed->first, std::move(failed->second));
     }
     const Pose X_WA = arm.PoseOfA(*ws.robot_ws, q);
     contact::DetectContacts(m.a(), m.b(), X_WA, m.X_WB(),

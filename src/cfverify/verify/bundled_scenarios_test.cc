@@ -157,9 +157,14 @@ TEST_P(BundledScenario, EveryWitnessCsvReplays) {
                             .at("configurations")
                             .at(arc.at("start_configuration").get<size_t>());
     EXPECT_EQ(rows.front().q, JsonVector(start.at("q")));
-    // Its start is a reached configuration (a chain leads there) when its from-state is reached.
-    if (std::binary_search(run.r.reachable_nodes.begin(), run.r.reachable_nodes.end(), from)) {
-      EXPECT_TRUE(start.at("reached").get<bool>());
+    // An arc between reached states is reachable exactly when its start is a reached
+    // configuration (a chain leads there); a join to it may fail.
+    const auto& reached_nodes = run.r.reachable_nodes;
+    if (std::binary_search(reached_nodes.begin(), reached_nodes.end(), from) &&
+        std::binary_search(reached_nodes.begin(), reached_nodes.end(), to)) {
+      EXPECT_EQ(start.at("reached").get<bool>(),
+                std::binary_search(run.r.reachable_arcs.begin(), run.r.reachable_arcs.end(),
+                                   std::pair{from, to}));
     }
     const auto& end =
         NodeJson(run.doc, to).at("configurations").at(arc.at("end_configuration").get<size_t>());
@@ -319,6 +324,9 @@ TEST_P(BundledArm, NearlyEveryArcIsFeasibleAndEveryStateReachable) {
   EXPECT_GE(feasible_nodes.size(), 0.9 * run.r.nodes.size());
   EXPECT_GE(feasible, 0.95 * between_feasible) << feasible << " of " << between_feasible;
   EXPECT_EQ(run.r.reachable_nodes, feasible_nodes);
+  // Nearly every feasible arc's start is joined to the chain.
+  EXPECT_GE(run.r.reachable_arcs.size(), 0.85 * feasible)
+      << run.r.reachable_arcs.size() << " of " << feasible;
 }
 
 // The Panda's joins end at the reached configuration's pose elsewhere on its self-motion and

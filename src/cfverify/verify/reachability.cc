@@ -78,20 +78,21 @@ class Search {
         queue.push_back(t);
       }
     }
-    // Every feasible arc of a reached state starts at a reached configuration: join the start
-    // configurations the search did not pass through (graph order).
+    // A feasible arc of a reached state is reachable when a chain leads to its witness's start:
+    // join the start configurations the search did not pass through (graph order). An arc whose
+    // start no join reaches stays unreachable, although both its states are reached.
+    std::vector<char> start_reached(result_.arcs.size(), 0);
     for (size_t k = 0; k < result_.arcs.size(); ++k) {
       const ArcResult& arc = result_.arcs[k];
       if (arc.status == ArcStatus::kFeasible && node_reached[x_.from[k]]) {
-        EnsureReached({x_.from[k], arc.start_configuration});
+        start_reached[k] = EnsureReached({x_.from[k], arc.start_configuration}) >= 0;
       }
     }
     for (size_t i = 0; i < node_reached.size(); ++i) {
       if (node_reached[i]) result_.reachable_nodes.push_back(result_.nodes[i].id);
     }
     for (size_t k = 0; k < result_.arcs.size(); ++k) {
-      if (result_.arcs[k].status == ArcStatus::kFeasible && node_reached[x_.from[k]] &&
-          node_reached[x_.to[k]]) {
+      if (start_reached[k] && node_reached[x_.to[k]]) {
         result_.reachable_arcs.emplace_back(result_.arcs[k].from, result_.arcs[k].to);
       }
     }

@@ -297,8 +297,10 @@ struct VerifyResult {
   std::vector<NodeResult> nodes;  // in graph order
   std::vector<ArcResult> arcs;    // in graph order
   std::optional<int> start;
-  std::vector<int> reachable_nodes;                 // sorted ids, start included
-  std::vector<std::pair<int, int>> reachable_arcs;  // feasible arcs among them, sorted
+  std::vector<int> reachable_nodes;  // sorted ids, start included
+  // Feasible arcs between reachable states whose witness starts at a reached configuration
+  // (from, to), sorted.
+  std::vector<std::pair<int, int>> reachable_arcs;
   // Every reached configuration in the order reached (the start configuration first), and the
   // join motions the chains use. The chain of a reachable state: follow `parent` from its first
   // reached configuration back to the start.

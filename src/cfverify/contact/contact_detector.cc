@@ -36,12 +36,8 @@ void ContactDetector::Run(bool compute_distance) {
   StartQuery();
   if (skin_ > 0.0) {
     ReusedBroadPhase();
-  } else if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
-    TransformA();
-    BoxesA();
-    BroadPhaseReference();
   } else {
-    BroadPhase();
+    FreshBroadPhase();
   }
   Touching();
   Principal();

@@ -74,6 +74,17 @@ void ContactDetector::BroadPhaseReference() {
                                [&](int item_a, int item_b) { AddCandidates(item_a, item_b); });
 }
 
+void ContactDetector::FreshBroadPhase() {
+  // A small A: all of it moved and boxed, then the refitted trees; else the moved node boxes.
+  if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
+    TransformA();
+    BoxesA();
+    BroadPhaseReference();
+  } else {
+    BroadPhase();
+  }
+}
+
 bool ContactDetector::WithinSkin(const Pose& X_BA_then) const {
   // A point p of A moves by (R - R0)(p - c) + (X c - X0 c), with c the centre of A's sphere:
   // at most |X c - X0 c| + |R - R0| r, where |R - R0| = |R0^T R - I| = sqrt(3 - trace(R0^T R)).
@@ -103,13 +114,7 @@ void ContactDetector::ReusedBroadPhase() {
     // than the skin, each pair whose boxes overlap grown by tol is among them.
     grow_ = tol_ + skin_;
     all_overlapping_ = true;
-    if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
-      TransformA();
-      BoxesA();
-      BroadPhaseReference();
-    } else {
-      BroadPhase();
-    }
+    FreshBroadPhase();
     grow_ = tol_;
     all_overlapping_ = false;
     slot->a = A_.id();

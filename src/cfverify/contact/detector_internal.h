@@ -175,6 +175,8 @@ class ContactDetector {
   void AddCandidates(int item_a, int item_b);
   void BroadPhase();
   void BroadPhaseReference();
+  // The broad phase without reuse: the path for A's size, candidates into ws_.candidates.
+  void FreshBroadPhase();
   // The broad phase with candidate reuse (skin_ > 0): the reused pairs of a slot that matches
   // and whose pose A has not left by more than the skin, else those of a new broad phase at
   // tol + skin; the candidates are those of the pairs that pass the exact box test.

@@ -40,7 +40,8 @@ namespace {
 
 // The contact check of a step. A moves at most a few max_step (micrometres) a step, so the
 // query reuses its candidate pairs (docs/contacts.md, "Candidate reuse") within a skin of two
-// tolerances: about ten steps on one broad phase, with the answers of a fresh query.
+// tolerances (at least eight steps of max_step on one broad phase), with the answers of a
+// fresh query.
 ContactOptions StepCheckOptions(const ControllerParams& P) {
   ContactOptions options{P.contact_tolerance, false};
   options.reuse_skin = 2.0 * P.contact_tolerance;

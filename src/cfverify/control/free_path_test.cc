@@ -20,8 +20,7 @@ TEST(FreePath, FollowsTheWaypointsInFreeSpaceWithStepsThatGrowWithTheClearance) 
   const ControllerModel m = Held(HeldTable());
   const HeldPart& arm = *m.held();
   const Pose start = DownAt({0.1, 0.85, 0.66});
-  const Eigen::VectorXd q0 =
-      testing::SolveHeld(arm.robot(), start, arm.X_tip_A(), testing::KukaReference());
+  const Eigen::VectorXd q0 = testing::SolveHeldKuka(arm, start);
   const std::vector<Pose> waypoints{DownAt({0.1, 0.85, 0.71}), DownAt({0.15, 0.85, 0.71})};
   ControllerWorkspace ws(m);
   const FreePathResult r = RunFreePath(m, ws, q0, waypoints, 0, 100000);
@@ -50,8 +49,7 @@ TEST(FreePath, FollowsTheWaypointsInFreeSpaceWithStepsThatGrowWithTheClearance) 
 TEST(FreePath, StopsAtTheFirstContact) {
   const ControllerModel m = Held(HeldTable());
   const HeldPart& arm = *m.held();
-  const Eigen::VectorXd q0 = testing::SolveHeld(arm.robot(), DownAt({0.1, 0.85, 0.66}),
-                                                arm.X_tip_A(), testing::KukaReference());
+  const Eigen::VectorXd q0 = testing::SolveHeldKuka(arm, DownAt({0.1, 0.85, 0.66}));
   ControllerWorkspace ws(m);
   const FreePathResult r = RunFreePath(m, ws, q0, {DownAt({0.1, 0.85, 0.64})}, 0, 100000);
   EXPECT_EQ(r.status, MotionStatus::kUnwantedContact) << r.message;
@@ -78,8 +76,7 @@ TEST(FreePath, TurnsFarFromBWithAboutOneSolveAStep) {
   const ControllerModel m = Held(HeldTable());
   const HeldPart& arm = *m.held();
   const Pose start = DownAt({0.1, 0.85, 0.71});
-  const Eigen::VectorXd q0 =
-      testing::SolveHeld(arm.robot(), start, arm.X_tip_A(), testing::KukaReference());
+  const Eigen::VectorXd q0 = testing::SolveHeldKuka(arm, start);
   Pose turned = start;
   turned.linear() =
       Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ()).toRotationMatrix() * start.linear();

@@ -141,8 +141,7 @@ TEST(SelfMotion, ASixJointArmHasNone) {
   const ControllerModel m = Held(HeldTable());
   const HeldPart& arm = *m.held();
   const Pose X_WA = DownAt({0.1, 0.85, 0.66});
-  const VectorXd q0 =
-      testing::SolveHeld(arm.robot(), X_WA, arm.X_tip_A(), testing::KukaReference());
+  const VectorXd q0 = testing::SolveHeldKuka(arm, X_WA);
   robot::RobotWorkspace rws(arm.robot());
   std::mt19937_64 rng(0);
   const robot::IkResult ik = robot::SolveIkForFrame(arm.robot(), rws, X_WA, arm.X_tip_A(), rng);

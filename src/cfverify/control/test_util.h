@@ -203,6 +203,11 @@ inline Eigen::VectorXd KukaReference() {
   return q;
 }
 
+// The joint vector that holds A at X_WA on the held tests' Kuka 361 branch.
+inline Eigen::VectorXd SolveHeldKuka(const HeldPart& arm, const Pose& X_WA) {
+  return SolveHeld(arm.robot(), X_WA, arm.X_tip_A(), KukaReference());
+}
+
 // ---- The held A: the Franka Panda (7 joints) ----
 
 // The Panda from data/robots/franka_panda (no hand), its chain from panda_link0 to the flange

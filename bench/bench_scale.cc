@@ -1,6 +1,6 @@
 // Speed at scale (docs/benchmarks.md, "At scale"): the AGH octagonal peg around its block,
-// held by the Kuka 361 (data/scenarios/scale/agh_8gon_auto1600.yaml), its graph generated from
-// 1,600 automatic seeds on 2 threads, then verified whole on 2 threads in both modes. Reported
+// held by the Kuka 361 (data/scenarios/scale/agh_8gon_auto1650.yaml), its graph generated from
+// 1,650 automatic seeds on 2 threads, then verified whole on 2 threads in both modes. Reported
 // per run: the graph's size, the time per arc (the whole verification over the graph's arcs),
 // the median node and arc check, and the controller steps per checked arc. Each benchmark runs
 // once (a run takes minutes): build/bench/bench_scale
@@ -25,7 +25,7 @@ using namespace cfverify;
 constexpr int kThreads = 2;
 
 std::filesystem::path ScenarioPath() {
-  return RepositoryDataDir() / "scenarios" / "scale" / "agh_8gon_auto1600.yaml";
+  return RepositoryDataDir() / "scenarios" / "scale" / "agh_8gon_auto1650.yaml";
 }
 
 // The scenario and its models, read once; its graph, generated once: by BM_Scale_Generate when

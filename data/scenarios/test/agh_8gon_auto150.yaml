@@ -1,6 +1,6 @@
 # The viewer's browser test (src/cfverify/viewer/CMakeLists.txt): a generated graph of about 300
-# states, verified in about 12 s. The scale benchmark's scenario (scale/agh_8gon_auto1600.yaml)
-# with 150 automatic seeds instead of 1,600 and no further samples per infeasible node: most
+# states, verified in about 12 s. The scale benchmark's scenario (scale/agh_8gon_auto1650.yaml)
+# with 150 automatic seeds instead of 1,650 and no further samples per infeasible node: most
 # states put the peg where the arm cannot hold it, so most are infeasible, a few dozen reachable.
 robot:
   urdf: ../../robots/kuka361/kuka361.urdf

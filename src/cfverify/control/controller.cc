@@ -246,12 +246,14 @@ double MaxGoalDistance(const ControllerModel& m, const MotionTask& task, const P
   return d;
 }
 
-// The relaxation configuration's ECs: every required EC present, and the CF still end.cf.
-bool RequiredEcsPresent(const ControllerWorkspace& ws, const RelaxationConfigurationReached& end) {
-  if (end.cf && !(ws.contacts.cf == *end.cf)) return false;
+}  // namespace
+
+bool HoldsRequiredEcs(const contact::ContactResult& contacts,
+                      const RelaxationConfigurationReached& end) {
+  if (end.cf && !(contacts.cf == *end.cf)) return false;
   for (const EcKey& key : end.required_ecs) {
     bool found = false;
-    for (const ElementaryContact& ec : ws.contacts.ecs) {
+    for (const ElementaryContact& ec : contacts.ecs) {
       if (ec.type == key.type && ec.a == key.a && ec.b == key.b) {
         found = true;
         break;
@@ -262,6 +264,8 @@ bool RequiredEcsPresent(const ControllerWorkspace& ws, const RelaxationConfigura
   return true;
 }
 
+namespace {
+
 bool EndReached(const ControllerModel& m, const ControllerWorkspace& ws, const MotionTask& task,
                 const Pose& X_WA) {
   const auto& P = m.params();
@@ -271,7 +275,7 @@ bool EndReached(const ControllerModel& m, const ControllerWorkspace& ws, const M
   }
   if (const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end)) {
     // Here, or where the attractor comes to rest (RunMotion's stall test).
-    return RequiredEcsPresent(ws, *relaxation) &&
+    return HoldsRequiredEcs(ws.contacts, *relaxation) &&
            MaxGoalDistance(m, task, X_WA) <= P.goal_tolerance;
   }
   const CfReached& reached = std::get<CfReached>(task.end);
@@ -755,6 +759,7 @@ StepOutcome Step(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   Vector6d t_next = ws.dynamics.solve(mdiag.cwiseProduct(state.twist) + h * ws.wrench);
 
   // 5. Move A.
+  out.long_step = limit > m.max_step();
   MoveA(m, ws, Minv, t_next, h, limit, state, out);
   ws.travelled += out.displacement;
   if (ws.short_steps_left > 0) --ws.short_steps_left;
@@ -896,12 +901,15 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     return finish(status, std::move(message));
   };
 
-  // The state before the last step, and how far that step moved A: a long step (adaptive
-  // steps) whose end fails a check is undone, and the motion goes on from where it started
-  // with fixed steps over at least the same distance, so that every failure is one the fixed
-  // step meets too.
+  // The state before the last step, how far that step moved A and whether it was long: a long
+  // step (adaptive steps) whose end fails a check is undone, and the motion goes on from where
+  // it started with fixed steps over at least the same distance, so that every failure is one
+  // the fixed step meets too. Whether a step was long is what Step chose, not its displacement,
+  // which may exceed max_step by a rounding error: a fixed step is never undone (undoing one
+  // would repeat it, failing in the same place, until the motion counted as at rest).
   MotionState before = state;
   double last_step = 0.0;
+  bool last_long = false;
   for (;;) {
     command.attractor_on = escape == Escape::kNone;
     if (escape != Escape::kPush) command.random_force_W.setZero();
@@ -913,12 +921,13 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     }
     start_of_step = state;
     const StepOutcome o = Step(m, ws, task, command, state);
-    if (o.status == StepStatus::kFailed && last_step > m.max_step()) {
+    if (o.status == StepStatus::kFailed && last_long) {
       state = before;
       ws.short_steps_left =
           P.unintended_refresh_steps + static_cast<int>(std::ceil(last_step / m.max_step()));
       ws.steps_since_refresh = P.unintended_refresh_steps;  // refresh where A is again
       last_step = 0.0;
+      last_long = false;
       --result.steps;  // the undone step; the trajectory loses its start, recorded again
       if (trajectory && !trajectory->empty()) trajectory->pop_back();
       continue;
@@ -933,6 +942,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     }
     before = start_of_step;
     last_step = o.displacement;
+    last_long = o.long_step;
     ++result.steps;
     if (result.steps >= max_steps) {
       return finish_at_last_check(MotionStatus::kStepBudget,
@@ -960,7 +970,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     // At rest. A relaxation configuration may be a resting place short of the goal points
     // (the CF does not let them meet): it only needs CF_j's ECs.
     const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end);
-    if (relaxation && escape == Escape::kNone && RequiredEcsPresent(ws, *relaxation)) {
+    if (relaxation && escape == Escape::kNone && HoldsRequiredEcs(ws.contacts, *relaxation)) {
       return finish_at_last_check(MotionStatus::kSuccess, "");
     }
     // A local minimum: A stopped short of its goal.

@@ -206,6 +206,11 @@ struct CfReached {
 };
 using MotionEnd = std::variant<GoalReached, RelaxationConfigurationReached, CfReached>;
 
+// Whether a contact query holds a relaxation configuration's ECs: every required EC present,
+// and the CF `end.cf` when one is given (the goal points aside).
+bool HoldsRequiredEcs(const contact::ContactResult& contacts,
+                      const RelaxationConfigurationReached& end);
+
 // What one motion does (built by the relaxation code or by hand). Roles of the ECs found each
 // step: an EC whose elements lie in the closure of a constraining PC (its elements or their
 // boundary elements) is constraining; the tracked relaxation ECs are relaxation ECs; an EC in
@@ -245,6 +250,7 @@ struct StepOutcome {
   StepStatus status = StepStatus::kContinue;
   MotionStatus reason = MotionStatus::kSuccess;  // kFailed: why
   double displacement = 0.0;         // largest displacement of a point of A in this step, m
+  bool long_step = false;            // moved with a step limit above max_step (adaptive steps)
   bool limit_spring_active = false;  // a joint-limit torsion spring acted
   int joint = -1;                    // kJointLimit: the joint beyond its limit
   robot::BodyPair collision;         // kLinkCollision

@@ -158,6 +158,29 @@ TEST(FreeRelaxation, FaceFaceToFaceEdgeOverTheTableEdge) {
   }
 }
 
+// Phase 2 runs from the start when phase 1 fails only if the start holds CF_j's ECs: here it
+// holds none of the edge-edge ECs, so phase 1's failure (its step budget, far short of the
+// table's edge) is the answer, although phase 2 alone would tip the cube (it is not over the
+// edge, so it would reach another face-edge CF, or none).
+TEST(FreeRelaxation, APhaseOneFailureStandsWhenTheStartLacksCfjsEcs) {
+  const ControllerModel m = Free(Table());
+  const Case c = FaceFaceToFaceEdge(m);
+  ControllerWorkspace ws(m);
+  RelaxationRequest req;
+  req.from = c.from;
+  req.to = c.to;
+  req.X_WA_start = c.start;
+  req.X_WA_goal = c.goal;
+  req.max_steps = 50;
+  std::mt19937_64 rng(1);
+  const RelaxationResult r = RunRelaxation(m, ws, req, rng);
+  EXPECT_EQ(r.status, MotionStatus::kStepBudget) << r.message;
+  EXPECT_EQ(r.failed_phase, 1);
+  EXPECT_EQ(StepsOfPhase(r, 1), 50);
+  EXPECT_EQ(StepsOfPhase(r, 2), 0);
+  for (const TrajectoryPoint& p : r.trajectory) EXPECT_EQ(p.phase, 1);
+}
+
 // Without a goal configuration the relaxation is the instantaneous motion alone, and ends at
 // the first configuration of the target CF.
 TEST(FreeRelaxation, WithoutAGoalEndsAfterTheInstantaneousRelaxation) {

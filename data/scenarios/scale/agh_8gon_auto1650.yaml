@@ -1,6 +1,6 @@
 # The scale benchmark's scenario (bench/bench_scale.cc, docs/benchmarks.md): the AGH octagonal
 # peg (A) held at its top end by the Kuka 361, its block (B) on a table in front of the robot,
-# the graph generated from 1,600 automatic seeds (1,611 states and 3,059 arcs).
+# the graph generated from 1,650 automatic seeds (1,638 states and 3,027 arcs).
 robot:
   urdf: ../../robots/kuka361/kuka361.urdf
 part_a:
@@ -17,5 +17,5 @@ obstacles:
   - name: table                    # under the block (its top at the block's bottom, z = 0.525)
     box: [0.8, 0.8, 0.05]
     pose: {position: [0.1, 0.8, 0.5], quaternion_wxyz: [1, 0, 0, 0]}
-graph: {generate: {auto_seeds: 1600}}
+graph: {generate: {auto_seeds: 1650}}
 verify: {samples: 5, seed: 1, mode: traversal, threads: 2}

@@ -61,13 +61,13 @@ std::optional<std::string> WhyInvalidStart(const ControllerModel& m, ControllerW
 
 // Phase 1: a CF_i-compliant motion to a relaxation configuration holding CF_j's ECs (the goal
 // configuration's ECs, `goal_ecs` and their keys).
-MotionTask Phase1Task(const RelaxationRequest& req, const RelaxationConfigurationReached& end,
-                      const std::vector<GoalPoint>& goal_ecs) {
+MotionTask Phase1Task(const RelaxationRequest& req, const std::vector<GoalPoint>& goal_ecs,
+                      const std::vector<EcKey>& goal_keys) {
   MotionTask t1;
   t1.phase = 1;
   t1.constraining = req.from;
   t1.goal_points = goal_ecs;
-  t1.end = end;
+  t1.end = RelaxationConfigurationReached{goal_keys, req.from};
   t1.max_steps = req.max_steps;
   return t1;
 }
@@ -196,15 +196,12 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     return true;
   };
 
-  // The three phases (paper, section V); phases 1 and 3 need the goal configuration.
-  const RelaxationConfigurationReached relaxation_end{goal_keys, req.from};
-  const bool start_relaxes = X_goal && HoldsRequiredEcs(ws.contacts, relaxation_end);
+  // The three phases (paper, section V); phases 1 and 3 need the goal configuration. Phase 1
+  // only seeks a configuration of CF_i from which the instantaneous relaxation reaches CF_j;
+  // when it fails, phase 2 is tried from the start, which is one of CF_i too (docs/control.md),
+  // and phase 1's failure stands if that fails as well.
   const MotionState start = state;
-  if (X_goal && !run(Phase1Task(req, relaxation_end, goal_ecs), 1)) {
-    if (!start_relaxes) return finish(res);
-    // The start holds every EC of CF_j at C_j: it is a relaxation configuration itself, only
-    // short of the goal points. Phase 2 runs from it instead; phase 1's failure stands if
-    // that fails too.
+  if (X_goal && !run(Phase1Task(req, goal_ecs, goal_keys), 1)) {
     RelaxationResult phase1_failure = finish(res);
     state = start;
     ws.contacts = contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),

@@ -158,11 +158,11 @@ TEST(FreeRelaxation, FaceFaceToFaceEdgeOverTheTableEdge) {
   }
 }
 
-// Phase 2 runs from the start when phase 1 fails only if the start holds CF_j's ECs: here it
-// holds none of the edge-edge ECs, so phase 1's failure (its step budget, far short of the
-// table's edge) is the answer, although phase 2 alone would tip the cube (it is not over the
-// edge, so it would reach another face-edge CF, or none).
-TEST(FreeRelaxation, APhaseOneFailureStandsWhenTheStartLacksCfjsEcs) {
+// When phase 1 fails, phase 2 is tried from the start, and phase 1's failure stands when that
+// fails too: here the cube lies flat 2 cm from the table's edge (phase 1's step budget is used
+// far short of it), and relaxing from there breaks the face-face ECs without making the
+// face-edge CF, whose edge is out of reach.
+TEST(FreeRelaxation, APhaseOneFailureStandsWhenPhaseTwoFromTheStartFailsToo) {
   const ControllerModel m = Free(Table());
   const Case c = FaceFaceToFaceEdge(m);
   ControllerWorkspace ws(m);

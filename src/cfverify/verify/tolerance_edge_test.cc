@@ -14,7 +14,7 @@
 // and the second an "infeasible" one, because a fixed step whose displacement exceeded max_step
 // by a rounding error was taken for a long step and undone, again and again, until the motion
 // counted as at rest.
-#include <filesystem>
+#include <initializer_list>
 #include <random>
 #include <vector>
 
@@ -128,8 +128,9 @@ TEST(ToleranceEdge, AFixedStepIsNeverUndone) {
   }
 }
 
-// The relaxation arc check's motion: phase 1 fails, and phase 2 runs from the start, which is a
-// relaxation configuration. Both roundings and both targets give the same witness, which replays.
+// The relaxation arc check's motion: phase 1 fails, and phase 2 runs from the start (here a
+// relaxation configuration). Both roundings and both targets give a witness that starts at the
+// start, ends in CF_j and replays.
 TEST(ToleranceEdge, PhaseTwoRunsFromAStartThatRelaxes) {
   const ControllerModel& m = *Models().held;
   ControllerWorkspace ws(m);

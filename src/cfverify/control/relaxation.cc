@@ -203,11 +203,9 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
   const MotionState start = state;
   if (X_goal && !run(Phase1Task(req, goal_ecs, goal_keys), 1)) {
     RelaxationResult phase1_failure = finish(res);
-    state = start;
-    ws.contacts = contact::DetectContacts(m.a(), m.b(), state.X_WA, m.X_WB(),
-                                          ContactOptions{P.contact_tolerance, false});
+    state = start;  // its CF is CF_i (WhyInvalidStart); phase 2 queries its contacts again
     res.trajectory.clear();
-    res.trajectory.push_back({1, state.X_WA, state.q, ws.contacts.cf});
+    res.trajectory.push_back({1, state.X_WA, state.q, req.from});
     res.steps = {0, 0, 0};
     res.escapes = 0;
     res.status = MotionStatus::kSuccess;

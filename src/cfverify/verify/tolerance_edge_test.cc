@@ -9,8 +9,8 @@
 // (a CF_i-compliant motion cannot start here). The start already holds CF_j's EC (v12 on f0): it is
 // a relaxation configuration itself.
 //
-// Two joint vectors of the start, 2e-17 rad apart in joint 1 (the node's pose generated in
-// memory, and read back from the graph file): before the fixes, the first gave a "feasible" arc
+// Two joint vectors of the start, one ulp (1.4e-17 rad) apart in joint 1 (the node's pose generated
+// in memory, and read back from the graph file): before the fixes, the first gave a "feasible" arc
 // and the second an "infeasible" one, because a fixed step whose displacement exceeded max_step
 // by a rounding error was taken for a long step and undone, again and again, until the motion
 // counted as at rest.
@@ -51,14 +51,16 @@ VectorXd Q(std::initializer_list<double> v) {
   return q;
 }
 
-// The start (two roundings of one pose) and two configurations of CF_j, the near one a few
-// micrometres away and one 0.09 rad away in joint 2.
+// The start (two roundings of one pose: joint 1 one step of its last bit apart) and two
+// configurations of CF_j, the near one a few micrometres away and one 0.09 rad away in joint 2.
 const std::vector<VectorXd>& Starts() {
-  static const std::vector<VectorXd> q = {
-      Q({-0.0746062881287022, 0.9793197429957747, 1.6992392958976503, -3.3504531188822635,
-         0.23105900633999063, 2.550590721256918}),
-      Q({-0.07460628812870218, 0.9793197429957747, 1.6992392958976503, -3.3504531188822635,
-         0.23105900633999063, 2.550590721256918})};
+  static const std::vector<VectorXd> q = [] {
+    const VectorXd in_memory = Q({-0.0746062881287022, 0.9793197429957747, 1.6992392958976503,
+                                  -3.3504531188822635, 0.23105900633999063, 2.550590721256918});
+    VectorXd from_file = in_memory;
+    from_file[0] = -0.07460628812870218;
+    return std::vector<VectorXd>{in_memory, from_file};
+  }();
   return q;
 }
 const std::vector<VectorXd>& Targets() {
@@ -79,6 +81,11 @@ const ContactFormation& CfJ() {
   return cf;
 }
 
+// The relaxation configuration CF_j asks for: v12 on f0, still in CF_i.
+control::RelaxationConfigurationReached RelaxationEnd() {
+  return {{{contact::EcType::kVertexFace, CfJ().pcs[0].a, CfJ().pcs[0].b}}, CfI()};
+}
+
 contact::ContactResult ContactsAt(const ControllerModel& m, const VectorXd& q) {
   robot::RobotWorkspace rws(m.held()->robot());
   return contact::DetectContacts(m.a(), m.b(), m.held()->PoseOfA(rws, q), m.X_WB(),
@@ -91,8 +98,7 @@ TEST(ToleranceEdge, TheStartIsInCfiAndHoldsCfjsEc) {
     const contact::ContactResult c = ContactsAt(m, q);
     EXPECT_EQ(c.cf, CfI());
     EXPECT_FALSE(c.penetrating);
-    EXPECT_TRUE(control::HoldsRequiredEcs(
-        c, {{{contact::EcType::kVertexFace, CfJ().pcs[0].a, CfJ().pcs[0].b}}, CfI()}));
+    EXPECT_TRUE(control::HoldsRequiredEcs(c, RelaxationEnd()));
   }
   for (const VectorXd& q : Targets()) EXPECT_EQ(ContactsAt(m, q).cf, CfJ());
 }
@@ -113,8 +119,7 @@ TEST(ToleranceEdge, AFixedStepIsNeverUndone) {
       ContactFormation at_goal;
       task.goal_points = control::GoalEcPoints(m, X_goal, &at_goal);
       ASSERT_EQ(at_goal, CfJ());
-      task.end = control::RelaxationConfigurationReached{
-          {{contact::EcType::kVertexFace, CfJ().pcs[0].a, CfJ().pcs[0].b}}, CfI()};
+      task.end = RelaxationEnd();
       control::MotionState state;
       state.q = q_start;
       state.X_WA = m.held()->PoseOfA(rws, q_start);

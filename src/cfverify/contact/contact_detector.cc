@@ -147,8 +147,23 @@ void ContactDetector::TransformA() {
 }
 
 void ContactDetector::BoxesA() {
-  // Every element box of A in B's frame, and A's tree refitted from them.
-  for (int slot = 0; slot < A_.num_elements(); ++slot) BoxA(slot);
+  // Every element box of A in B's frame, from A's vertices all moved (TransformA), built as
+  // BoxA builds one; and A's tree refitted from them.
+  const auto& poly = A_.poly();
+  const Vector3d grow = Vector3d::Constant(grow_);
+  const auto& p = ws_.p_A_B;
+  auto* box = ws_.boxes_A_B.data();
+  for (const Vector3d& v : p) *box++ = Eigen::AlignedBox3d(v - grow, v + grow);
+  for (const auto& e : poly.edges()) {
+    *box++ =
+        Eigen::AlignedBox3d(p[e.v0].cwiseMin(p[e.v1]) - grow, p[e.v0].cwiseMax(p[e.v1]) + grow);
+  }
+  for (const auto& f : poly.faces()) {
+    Eigen::AlignedBox3d b;
+    for (int v : f.loops[0].vertices) b.extend(p[v]);
+    *box++ = Eigen::AlignedBox3d(b.min() - grow, b.max() + grow);
+  }
+  std::fill(ws_.boxes_A_B_stamp.begin(), ws_.boxes_A_B_stamp.end(), ws_.epoch);
   A_.element_tree().Refit([&](int item) { return ws_.boxes_A_B[A_.TreeItemSlot(item)]; },
                           ws_.tree_A_B);
 }

@@ -96,10 +96,15 @@ void ContactDetector::FaceFaceEcs(const PrincipalContact& pc, int ipc) {
     for (size_t j = 0; j < loop.edges.size(); ++j) {
       const int ea = loop.edges[j];
       const Vector3d a0 = pA(loop.vertices[j]);
-      const Vector3d a1 = pA(loop.vertices[(j + 1) % loop.vertices.size()]);
+      const Vector3d a1 = pA(loop.vertices[j + 1 < loop.vertices.size() ? j + 1 : 0]);
       const Vector2d qa0 = FaceUv(FB, a0), qa1 = FaceUv(FB, a1);
       const double la = (qa1 - qa0).norm();
+      // A boundary segment whose box misses the edge's grown by twice the tolerance cannot
+      // cross it (the margin is far above the rounding of the crossing test).
+      const Vector2d lo = qa0.cwiseMin(qa1).array() - 2 * tol_;
+      const Vector2d hi = qa0.cwiseMax(qa1).array() + 2 * tol_;
       for (const auto& s : B_.face_segments(pc.b.index)) {
+        if (SegmentMissesBox2d(s.a, s.b, lo, hi)) continue;
         double ss, tt;
         if (!geometry::SegmentCrossing2d(qa0, qa1, s.a, s.b, &ss, &tt)) continue;
         const double lb = (s.b - s.a).norm();

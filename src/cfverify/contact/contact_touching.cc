@@ -4,7 +4,8 @@
 
 namespace cfverify::contact::internal {
 
-bool ContactDetector::SeparatedByFacePlane(ElementRef a, ElementRef b) const {
+[[gnu::always_inline]] inline bool ContactDetector::SeparatedByFacePlane(ElementRef a,
+                                                                         ElementRef b) const {
   using K = ElementKind;
   // Signed distances of the other element's vertices to the face's plane (in B's frame): all
   // beyond the tolerance on one side means neither touching nor piercing is possible.
@@ -41,16 +42,37 @@ bool ContactDetector::SeparatedByFacePlane(ElementRef a, ElementRef b) const {
 }
 
 void ContactDetector::AddCandidates(int item_a, int item_b) {
+  // The pair of items, then the vertices that ride along with either edge (A's first, then
+  // B's, each with A's item and its vertices): every pair of elements of A and B is reached
+  // exactly once this way. Each element with its slot.
+  struct Member {
+    ElementRef e;
+    int slot;
+  };
+  auto members = [](const ContactGeometry& g, int item, std::array<Member, 3>& m) {
+    const int slot = g.TreeItemSlot(item);
+    const ElementRef e = g.SlotElement(slot);
+    int n = 0;
+    m[n++] = {e, slot};
+    if (e.kind == ElementKind::kEdge) {
+      for (int v : g.CarriedVertices(e.index)) {
+        if (v >= 0) m[n++] = {{ElementKind::kVertex, v}, g.ElementSlot(ElementKind::kVertex, v)};
+      }
+    }
+    return n;
+  };
+  std::array<Member, 3> ma, mb;
+  const int na = members(A_, item_a, ma), nb = members(B_, item_b, mb);
   const auto& boxes_B = B_.element_boxes_P();
-  ForEachPairNear(A_.SlotElement(A_.TreeItemSlot(item_a)), B_.SlotElement(B_.TreeItemSlot(item_b)),
-                  [&](ElementRef a, ElementRef b) {
-                    const auto& box_a = boxA(A_.ElementSlot(a.kind, a.index));
-                    const auto& box_b = boxes_B[B_.ElementSlot(b.kind, b.index)];
-                    if (geometry::BoxesOverlap(box_a, box_b) &&
-                        (all_overlapping_ || !SeparatedByFacePlane(a, b))) {
-                      ws_.candidates.emplace_back(a, b);
-                    }
-                  });
+  for (int j = 0; j < nb; ++j) {
+    const Eigen::AlignedBox3d& box_b = boxes_B[mb[j].slot];
+    for (int i = 0; i < na; ++i) {
+      if (geometry::BoxesOverlap(boxA(ma[i].slot), box_b) &&
+          (all_overlapping_ || !SeparatedByFacePlane(ma[i].e, mb[j].e))) {
+        ws_.candidates.emplace_back(ma[i].e, mb[j].e);
+      }
+    }
+  }
 }
 
 void ContactDetector::BroadPhase() {
@@ -208,6 +230,13 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
   box.extend(q1);
   if (!box.intersects(g.face_box_uv(face))) return false;
   const auto& segs = g.face_segments(face);
+  // A boundary segment whose box misses the segment's box grown by twice the tolerance
+  // neither crosses the segment nor comes within the tolerance of it (the margin is far above
+  // the rounding of either test): neither test runs for it.
+  const Vector2d lo = box.min().array() - 2 * tol_, hi = box.max().array() + 2 * tol_;
+  auto far = [&](const ContactGeometry::FaceSegment& s) {
+    return SegmentMissesBox2d(s.a, s.b, lo, hi);
+  };
 
   // Cut the segment where it crosses the face boundary; keep the pieces over the face.
   ws_.cuts.clear();
@@ -215,6 +244,7 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
   ws_.cuts.push_back(-1.0);  // tag: no boundary segment
   for (size_t i = 0; i < segs.size(); ++i) {
     double s, t;
+    if (far(segs[i])) continue;
     if (geometry::SegmentCrossing2d(q0, q1, segs[i].a, segs[i].b, &s, &t) && s > 0.0 && s < 1.0) {
       ws_.cuts.push_back(s);
       ws_.cuts.push_back(static_cast<double>(i));
@@ -222,10 +252,10 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
   }
   ws_.cuts.push_back(1.0);
   ws_.cuts.push_back(-1.0);
-  // Sort (t, tag) pairs by t.
+  // Sort (t, tag) pairs by t (with at most one cut, strictly inside (0, 1), they are sorted).
   const size_t n = ws_.cuts.size() / 2;
   auto* cut = reinterpret_cast<std::array<double, 2>*>(ws_.cuts.data());
-  std::sort(cut, cut + n, [](const auto& x, const auto& y) { return x[0] < y[0]; });
+  if (n > 3) std::sort(cut, cut + n, [](const auto& x, const auto& y) { return x[0] < y[0]; });
 
   ws_.intervals.clear();
   if (keep_pieces) ws_.pieces.clear();
@@ -254,7 +284,8 @@ bool ContactDetector::SegmentFaceTouch(const ContactGeometry& g, int face, const
   ws_.removed.clear();
   for (const auto& s : segs) {
     double t0, t1;
-    if (s.convex && geometry::SegmentCapsuleInterval2d(q0, q1, s.a, s.b, tol_, &t0, &t1)) {
+    if (s.convex && !far(s) &&
+        geometry::SegmentCapsuleInterval2d(q0, q1, s.a, s.b, tol_, &t0, &t1)) {
       ws_.removed.emplace_back(t0, t1);
     }
   }
@@ -290,10 +321,10 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
   Eigen::AlignedBox2d extent;
   auto& tri_a = ws_.clip_a;
   auto& tri_b = ws_.clip_b;
-  // Add the overlap of convex pieces tri_a and tri_b (B's counter-clockwise); false when a
+  // Add the overlap of convex pieces tri_a and piece_b (B's, counter-clockwise); false when a
   // corner of it lies off B's plane by more than the tolerance.
-  auto add_overlap = [&]() {
-    geometry::ClipConvexPolygon2d(tri_a, tri_b, ws_.poly2d, ws_.scratch2d);
+  auto add_overlap = [&](const std::vector<Vector2d>& piece_b) {
+    geometry::ClipConvexPolygon2d(tri_a, piece_b, ws_.poly2d, ws_.scratch2d);
     if (ws_.poly2d.size() < 3) return true;
     const double piece = std::abs(geometry::PolygonArea2d(ws_.poly2d));
     if (piece <= 0.0) return true;
@@ -308,8 +339,7 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
     // Two convex faces: one clip of the loops.
     tri_a.clear();
     for (int v : FA.loops[0].vertices) tri_a.push_back(FaceUv(FB, pA(v)));
-    tri_b.assign(FB.loops_uv[0].begin(), FB.loops_uv[0].end());
-    if (!add_overlap()) return false;
+    if (!add_overlap(FB.loops_uv[0])) return false;
   } else {
     // Otherwise triangle by triangle.
     for (int ta : FA.triangles) {
@@ -322,7 +352,7 @@ bool ContactDetector::FaceFaceTouch(int fa, int fb) {
       for (const auto& tb : B_.face_triangles_uv(fb)) {
         if (!box_a.intersects(tb.box)) continue;  // cheap reject before clipping
         tri_b.assign(tb.q.begin(), tb.q.end());
-        if (!add_overlap()) return false;
+        if (!add_overlap(tri_b)) return false;
       }
     }
   }

@@ -34,6 +34,13 @@ inline bool InsideFace(const ContactGeometry& g, int face, const Vector2d& q) {
   return inside;
 }
 
+// True when the 2-D segment a-b lies wholly beyond one side of the box [lo, hi].
+inline bool SegmentMissesBox2d(const Vector2d& a, const Vector2d& b, const Vector2d& lo,
+                               const Vector2d& hi) {
+  return (a.array() < lo.array() && b.array() < lo.array()).any() ||
+         (a.array() > hi.array() && b.array() > hi.array()).any();
+}
+
 // Distance from q to the nearest boundary segment of a face.
 inline double FaceBoundaryDistance(const ContactGeometry& g, int face, const Vector2d& q) {
   double d2 = kInf;

@@ -135,26 +135,36 @@ void ClipConvexPolygon2d(const std::vector<Eigen::Vector2d>& subject,
   const size_t n = clip.size();
   for (size_t i = 0; i < n && !out.empty(); ++i) {
     const Eigen::Vector2d& c0 = clip[i];
-    const Eigen::Vector2d& c1 = clip[(i + 1) % n];
+    const Eigen::Vector2d& c1 = clip[i + 1 < n ? i + 1 : 0];
     const Eigen::Vector2d edge = c1 - c0;
+    auto side = [&](const Eigen::Vector2d& p) { return Cross2(edge, p - c0); };  // >= 0 inside
+    // An edge with the whole polygon on its inner side leaves it as it is.
+    if (std::all_of(out.begin(), out.end(), [&](const auto& p) { return side(p) >= 0.0; })) {
+      continue;
+    }
     input.swap(out);
     out.clear();
-    auto side = [&](const Eigen::Vector2d& p) { return Cross2(edge, p - c0); };  // >= 0 inside
-    for (size_t j = 0; j < input.size(); ++j) {
+    // Each vertex p with the next, q (the first after the last); q's side is the next p's.
+    const size_t m = input.size();
+    const double s_first = side(input[0]);
+    double sp = s_first;
+    for (size_t j = 0; j < m; ++j) {
       const Eigen::Vector2d& p = input[j];
-      const Eigen::Vector2d& q = input[(j + 1) % input.size()];
-      const double sp = side(p), sq = side(q);
+      const bool last = j + 1 == m;
+      const Eigen::Vector2d& q = input[last ? 0 : j + 1];
+      const double sq = last ? s_first : side(q);
       if (sp >= 0.0) out.push_back(p);
       if ((sp >= 0.0) != (sq >= 0.0)) out.push_back(p + (sp / (sp - sq)) * (q - p));
+      sp = sq;
     }
   }
 }
 
 double PolygonArea2d(const std::vector<Eigen::Vector2d>& polygon) {
+  if (polygon.empty()) return 0.0;
   double twice = 0.0;
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    twice += Cross2(polygon[i], polygon[(i + 1) % polygon.size()]);
-  }
+  for (size_t i = 0; i + 1 < polygon.size(); ++i) twice += Cross2(polygon[i], polygon[i + 1]);
+  twice += Cross2(polygon.back(), polygon.front());
   return 0.5 * twice;
 }
 

@@ -237,6 +237,7 @@ struct ContactWorkspace {
     double tolerance = 0.0, skin = 0.0;
     Pose X_BA = Pose::Identity();  // A's pose in B's frame when the pairs were found
     std::vector<std::pair<ElementRef, ElementRef>> pairs;
+    std::vector<std::array<int, 2>> slots;  // of each pair's elements (ElementSlot)
     std::uint64_t last_use = 0;
   };
   std::array<ReusedPairs, 2> reused;

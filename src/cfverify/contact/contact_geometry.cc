@@ -180,7 +180,10 @@ void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& 
     }
   }
   near_searches.reserve(64 + n);
-  for (ReusedPairs& r : reused) r.pairs.reserve(8 * n);
+  for (ReusedPairs& r : reused) {
+    r.pairs.reserve(8 * n);
+    r.slots.reserve(8 * n);
+  }
 }
 
 double DefaultTolerance(const ContactGeometry& a, const ContactGeometry& b) {

@@ -71,10 +71,10 @@ double ContactDetector::PointSurfaceDistance(const ContactGeometry& g, const Vec
 bool ContactDetector::VertexInside(int part, int v) const {
   if (part == 0) {
     const Vector3d& p = pA(v);
-    return B_.poly().bounds_P().exteriorDistance(p) <= 0.0 && PointInside(B_, p);
+    return B_.poly().bounds_P().contains(p) && PointInside(B_, p);
   }
   const Vector3d p = X_AB_ * pB(v);
-  return A_.poly().bounds_P().exteriorDistance(p) <= 0.0 && PointInside(A_, p);
+  return A_.poly().bounds_P().contains(p) && PointInside(A_, p);
 }
 
 void ContactDetector::InsideVertices(int part) {

@@ -145,6 +145,10 @@ void ContactDetector::ReusedBroadPhase() {
     slot->skin = skin_;
     slot->X_BA = X_BA_;
     slot->pairs.swap(ws_.candidates);
+    slot->slots.clear();
+    for (const auto& [a, b] : slot->pairs) {
+      slot->slots.push_back({A_.ElementSlot(a.kind, a.index), B_.ElementSlot(b.kind, b.index)});
+    }
     ++ws_.reuse_builds;
     StartQuery();  // a new epoch: A's boxes are grown by the tolerance again
   }
@@ -152,10 +156,10 @@ void ContactDetector::ReusedBroadPhase() {
   // The exact test of the broad phase (BoxA's box against B's, then the face planes).
   const auto& boxes_B = B_.element_boxes_P();
   ws_.candidates.clear();
-  for (const auto& [a, b] : slot->pairs) {
-    if (geometry::BoxesOverlap(boxA(A_.ElementSlot(a.kind, a.index)),
-                               boxes_B[B_.ElementSlot(b.kind, b.index)]) &&
-        !SeparatedByFacePlane(a, b)) {
+  for (size_t i = 0; i < slot->pairs.size(); ++i) {
+    const auto& [a, b] = slot->pairs[i];
+    const auto& [slot_a, slot_b] = slot->slots[i];
+    if (geometry::BoxesOverlap(boxA(slot_a), boxes_B[slot_b]) && !SeparatedByFacePlane(a, b)) {
       ws_.candidates.emplace_back(a, b);
     }
   }

@@ -219,6 +219,24 @@ TEST_F(CubeOnTable, EdgeAlongTheTableEdgeIsDegenerateParallelEdgeEdge) {
   EXPECT_EQ(r.ecs.size(), 2u);
 }
 
+TEST_F(CubeOnTable, AnEdgeOnTheTopIsCreditedToTheTableEdgeWithinTheToleranceOfIt) {
+  // The lowest edge (along y) lies on the table's top, parallel to its edge x = 0.5 and a
+  // little inside it. Within the tolerance of that convex edge the whole stretch belongs to
+  // the edge: a parallel edge-edge contact. At 1.5 tolerances it lies over the face: edge-face
+  // (and the cube's edges that rise at 45 degrees from its ends pass 1.5 / sqrt(2) tolerances
+  // from the table edge, too far for a crossing).
+  const double tol = DefaultTolerance(cube_, table_);
+  const Eigen::Matrix3d R = AngleAxisd(M_PI / 4, Vector3d::UnitY()).toRotationMatrix();
+  const double z = kTableTop + kHalf * std::sqrt(2.0);
+  const ContactResult near = Detect(At({0.5 - 0.9 * tol, 0, z}, R));
+  ASSERT_EQ(near.cf.pcs.size(), 1u) << near.cf.ToString();
+  EXPECT_EQ(near.cf.pcs[0].type, PcType::kEdgeEdgeParallel) << near.cf.ToString();
+  const ContactResult far = Detect(At({0.5 - 1.5 * tol, 0, z}, R));
+  ASSERT_EQ(far.cf.pcs.size(), 1u) << far.cf.ToString();
+  EXPECT_EQ(far.cf.pcs[0].type, PcType::kEdgeFace) << far.cf.ToString();
+  EXPECT_EQ(far.cf.pcs[0].b, FaceWithNormal(table_, Vector3d::UnitZ()));
+}
+
 TEST_F(CubeOnTable, VertexOnTheTableCornerIsDegenerateVertexVertex) {
   const Eigen::Matrix3d R =
       Eigen::Quaterniond::FromTwoVectors(Vector3d(1, 1, 1), Vector3d::UnitZ()).toRotationMatrix();

@@ -171,10 +171,6 @@ class ContactDetector {
   // The reference path: all of A transformed and boxed, A's tree refitted.
   void TransformA();
   void BoxesA();
-  // Calls visit(a', b') for the pair (a, b) of tree items and the pairs of the vertices that
-  // ride along with them.
-  template <typename Visit>
-  void ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const;
   // True when a face of one pair member has the other member wholly beyond the tolerance on
   // one side of its plane (a cheap reject before the exact tests).
   bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
@@ -271,27 +267,6 @@ class ContactDetector {
   ContactWorkspace& ws_;
   ContactResult& r_;
 };
-
-template <typename Visit>
-void ContactDetector::ForEachPairNear(ElementRef a, ElementRef b, Visit&& visit) const {
-  // The pair itself, then the vertices that ride along with either edge: every pair of
-  // elements of A and B is reached exactly once this way.
-  static constexpr std::array<int, 2> kNone{-1, -1};
-  const auto& carried_a = a.kind == ElementKind::kEdge ? A_.CarriedVertices(a.index) : kNone;
-  const auto& carried_b = b.kind == ElementKind::kEdge ? B_.CarriedVertices(b.index) : kNone;
-  visit(a, b);
-  for (int va : carried_a) {
-    if (va >= 0) visit(ElementRef{ElementKind::kVertex, va}, b);
-  }
-  for (int vb : carried_b) {
-    if (vb < 0) continue;
-    visit(a, ElementRef{ElementKind::kVertex, vb});
-    for (int va : carried_a) {
-      if (va >= 0)
-        visit(ElementRef{ElementKind::kVertex, va}, ElementRef{ElementKind::kVertex, vb});
-    }
-  }
-}
 
 // DetectContacts by the given path (for tests: kAuto is DetectContacts itself).
 void DetectContactsBy(QueryPath path, const ContactGeometry& a, const ContactGeometry& b,

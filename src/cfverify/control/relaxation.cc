@@ -201,23 +201,18 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
   // when it fails, phase 2 is tried from the start, which is one of CF_i too (docs/control.md),
   // and phase 1's failure stands if that fails as well.
   const MotionState start = state;
+  const RelaxationResult before_phases = res;  // no step, no trajectory yet
   if (X_goal && !run(Phase1Task(req, goal_ecs, goal_keys), 1)) {
     RelaxationResult phase1_failure = finish(res);
     state = start;  // its CF is CF_i (WhyInvalidStart); phase 2 queries its contacts again
-    res.trajectory.clear();
+    res = before_phases;
     res.trajectory.push_back({1, state.X_WA, state.q, req.from});
-    res.steps = {0, 0, 0};
-    res.escapes = 0;
-    res.status = MotionStatus::kSuccess;
-    res.failed_phase = 0;
-    res.message.clear();
     if (!run(Phase2Task(m, req, state.X_WA), 2)) return phase1_failure;
   } else if (!run(Phase2Task(m, req, state.X_WA), 2)) {
     return finish(res);
   }
-  if (X_goal && req.end == RelaxationEnd::kAtGoal &&
-      !run(Phase3Task(m, req, *X_goal, q_goal, goal_ecs), 3)) {
-    return finish(res);
+  if (X_goal && req.end == RelaxationEnd::kAtGoal) {
+    run(Phase3Task(m, req, *X_goal, q_goal, goal_ecs), 3);  // a failure is recorded in res
   }
   return finish(res);
 }

@@ -227,6 +227,8 @@ ControllerWorkspace::ControllerWorkspace(const ControllerModel& m) : model(&m) {
     tau.resize(joints);
     k_tau.resize(joints);
     qdot.resize(joints);
+    limit_rest_lo.setConstant(joints, m.params().joint_limit_margin);
+    limit_rest_hi.setConstant(joints, m.params().joint_limit_margin);
     dq_null.setZero(joints);
   }
 }
@@ -401,6 +403,20 @@ void BeginMotion(const ControllerModel& m, ControllerWorkspace& ws, const Motion
                        task.relaxation.size());
   }
   if (m.held()) {
+    // A joint-limit spring guards the limit beyond where the motion starts and where it is
+    // asked to go: it never pushes a joint away from either (a state near a limit is left
+    // by whatever motion its task needs), and it resists any approach nearer than both.
+    const auto& robot = m.held()->robot();
+    for (int i = 0; i < robot.num_joints(); ++i) {
+      double lo = std::min(P.joint_limit_margin, state.q[i] - robot.lower_limits()[i]);
+      double hi = std::min(P.joint_limit_margin, robot.upper_limits()[i] - state.q[i]);
+      if (task.q_goal.size() != 0) {
+        lo = std::min(lo, task.q_goal[i] - robot.lower_limits()[i]);
+        hi = std::min(hi, robot.upper_limits()[i] - task.q_goal[i]);
+      }
+      ws.limit_rest_lo[i] = lo;
+      ws.limit_rest_hi[i] = hi;
+    }
     EnsureJacobian(m, ws, state.q);
     if (P.check_link_collisions)
       robot::FindFirstCollision(m.held()->scene(), *ws.collision_ws, state.q);
@@ -481,16 +497,25 @@ bool AddJointSprings(const ControllerModel& m, ControllerWorkspace& ws, const Mo
   const auto& hi = m.held()->robot().upper_limits();
   ws.tau.setZero();
   ws.k_tau.setZero();
+  // Each limit spring rests at limit_rest (the margin, or nearer: BeginMotion), stiffer in
+  // proportion, so that its torque at the limit is always joint_limit_stiffness * margin.
+  auto stiffness = [&P](double rest) {
+    return rest == P.joint_limit_margin ? P.joint_limit_stiffness
+                                        : P.joint_limit_stiffness * P.joint_limit_margin / rest;
+  };
   for (int i = 0; i < n; ++i) {
     const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];
-    if (d_lo < P.joint_limit_margin) {
-      ws.tau[i] += P.joint_limit_stiffness * (P.joint_limit_margin - d_lo);
-      ws.k_tau[i] += P.joint_limit_stiffness;
+    const double rest_lo = ws.limit_rest_lo[i], rest_hi = ws.limit_rest_hi[i];
+    if (rest_lo > 0.0 && d_lo < rest_lo) {
+      const double k = stiffness(rest_lo);
+      ws.tau[i] += k * (rest_lo - d_lo);
+      ws.k_tau[i] += k;
       limit_active = true;
     }
-    if (d_hi < P.joint_limit_margin) {
-      ws.tau[i] -= P.joint_limit_stiffness * (P.joint_limit_margin - d_hi);
-      ws.k_tau[i] += P.joint_limit_stiffness;
+    if (rest_hi > 0.0 && d_hi < rest_hi) {
+      const double k = stiffness(rest_hi);
+      ws.tau[i] -= k * (rest_hi - d_hi);
+      ws.k_tau[i] += k;
       limit_active = true;
     }
   }

@@ -295,6 +295,9 @@ class ControllerWorkspace {
   bool J_valid = false;
   Pose X_WC_J = Pose::Identity();
   Eigen::VectorXd tau, k_tau, qdot;
+  // Where each joint-limit spring starts to push (rad or m from the lower and the upper
+  // limit): joint_limit_margin, or nearer when the motion starts or is asked to end nearer.
+  Eigen::VectorXd limit_rest_lo, limit_rest_hi;
   Eigen::VectorXd dq_null;  // the last step's null-space joint motion (before the step limit)
   Eigen::LDLT<Matrix6d> dls;
   Eigen::LDLT<Matrix6d> dynamics;

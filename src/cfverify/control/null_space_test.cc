@@ -70,8 +70,9 @@ void ExpectAValidHeldMotion(const ControllerModel& m, const std::vector<Trajecto
 
 // panda_joint2 starts 0.05 rad from its lower limit, inside the joint-limit torsion spring's
 // margin (0.1 rad), and the cube slides 2 mm on the table. With the null space the arm moves
-// the joint out of the margin and the cube gets to its goal; without it the limit spring can
-// only push A (the spring's null-space part is lost in J+^T tau), and A never gets there.
+// the joint out of the margin and the cube gets to its goal. Without it the cube gets there
+// too: the limit spring guards the limit only nearer than where the motion starts, so it
+// neither pushes A nor lets the joint come nearer its limit.
 TEST(HeldNullSpace, MovesAJointNearItsLimitAwayFromIt) {
   int k = -1;
   const testing::PandaOnTable s = testing::PandaNearALimit(0.05, &k);
@@ -98,12 +99,17 @@ TEST(HeldNullSpace, MovesAJointNearItsLimitAwayFromIt) {
       ASSERT_GE(testing::LimitDistance(panda, p.q, i), d0 - 1e-9);
   }
 
-  MotionTask bounded = task;
-  bounded.max_steps = 3 * r.steps;
-  const MotionResult r0 = RunHeld(WithGain(m, 0.0), bounded, s.q_start, nullptr);
-  std::printf("[ null space ] without: %s, %s\n", MotionStatusName(r0.status).data(),
-              r0.message.c_str());
-  EXPECT_FALSE(r0.ok()) << "without the null space the limit spring blocks the slide";
+  std::vector<TrajectoryPoint> traj0;
+  const MotionResult r0 = RunHeld(WithGain(m, 0.0), task, s.q_start, &traj0);
+  ASSERT_TRUE(r0.ok()) << MotionStatusName(r0.status) << ": " << r0.message;
+  ExpectAValidHeldMotion(m, traj0);
+  double nearest = d0;
+  for (const TrajectoryPoint& p : traj0) {
+    nearest = std::min(nearest, testing::LimitDistance(panda, p.q, k));
+  }
+  std::printf("[ null space ] without: %d steps, joint %d at least %.6f rad from its limit\n",
+              r0.steps, k + 1, nearest);
+  EXPECT_GT(nearest, d0 - 1e-3) << "the limit spring lets the joint no nearer its limit";
 }
 
 // panda_joint2 starts 0.2 rad from its limit: within the null-space margin (0.3 rad), outside

@@ -314,6 +314,39 @@ TEST(HeldRelaxation, NeedingAJointBeyondItsLimitFails) {
 
 // A 4 m table: the target configuration 2.4 m further along it is CF_j-compliant, but far
 // beyond the arm's reach (about 1.45 m from the shoulder to A).
+// The cube flat on the table lifts off it (face-face to free space, no goal), with joint 5
+// (the wrist) 0.01 rad above its lower limit: inside the joint-limit spring's margin (0.1 rad).
+// Lifting needs no wrist motion, so the arm can do it; a limit spring pushing the wrist away
+// from its limit would turn the cube and press one of its bottom edges into the table. The
+// spring guards the limit only nearer than where the motion starts: the cube lifts off, and
+// the wrist comes no nearer its limit than the turning the lift itself needs.
+TEST(HeldRelaxation, AWristStartingNearItsLimitDoesNotTurnTheCubeIntoTheTable) {
+  const Scene s = HeldTable();
+  const ControllerModel nominal = Held(s);
+  Case c = FaceFaceToEdgeFace(nominal, HeldCubeFlat());
+  c.to = ContactFormation{};
+  const Eigen::VectorXd q0 = testing::SolveHeld(
+      nominal.held()->robot(), c.start, nominal.held()->X_tip_A(), testing::KukaReference());
+  const int wrist = 4;
+  const double gap = 0.01;
+  ASSERT_LT(gap, nominal.params().joint_limit_margin);
+  const robot::RobotModel near_limit =
+      testing::Kuka361WithLimits(wrist, q0[wrist] - gap, q0[wrist] + 2.0);
+  const ControllerModel m = Held(s, near_limit);
+  const RelaxationResult r = RunHeld(m, c, /*with_goal=*/false);
+  ExpectRelaxedTo(m, r, c.to, std::nullopt);
+  ExpectPosesFollowTheArm(m, r);
+  double nearest = gap;
+  for (const auto& p : r.trajectory) nearest = std::min(nearest, p.q[wrist] - q0[wrist] + gap);
+  std::printf("[ limit ] wrist %.6f rad from its limit at the start, %.6f at the nearest\n", gap,
+              nearest);
+  EXPECT_GT(nearest, gap - 1e-3);
+  // The same start with the wrist's limits far away: the same motion, to the step.
+  const RelaxationResult far = RunHeld(nominal, c, /*with_goal=*/false);
+  ExpectRelaxedTo(nominal, far, c.to, std::nullopt);
+  EXPECT_EQ(far.steps, r.steps);
+}
+
 TEST(HeldRelaxation, AGoalTheArmCannotReach) {
   Scene s;
   s.b = BoxPart(Vector3d(4.0, 0.6, 0.2));

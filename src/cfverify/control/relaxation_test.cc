@@ -312,14 +312,12 @@ TEST(HeldRelaxation, NeedingAJointBeyondItsLimitFails) {
   ExpectRelaxedTo(nominal, RunHeld(nominal, c, false), c.to, std::nullopt);
 }
 
-// A 4 m table: the target configuration 2.4 m further along it is CF_j-compliant, but far
-// beyond the arm's reach (about 1.45 m from the shoulder to A).
 // The cube flat on the table lifts off it (face-face to free space, no goal), with joint 5
 // (the wrist) 0.01 rad above its lower limit: inside the joint-limit spring's margin (0.1 rad).
 // Lifting needs no wrist motion, so the arm can do it; a limit spring pushing the wrist away
-// from its limit would turn the cube and press one of its bottom edges into the table. The
-// spring guards the limit only nearer than where the motion starts: the cube lifts off, and
-// the wrist comes no nearer its limit than the turning the lift itself needs.
+// from its limit would turn the cube about a bottom corner, which stays on the table (the
+// relaxation fails). The spring guards the limit only nearer than where the motion starts:
+// the cube lifts off, and the wrist comes no nearer its limit.
 TEST(HeldRelaxation, AWristStartingNearItsLimitDoesNotTurnTheCubeIntoTheTable) {
   const Scene s = HeldTable();
   const ControllerModel nominal = Held(s);
@@ -347,6 +345,8 @@ TEST(HeldRelaxation, AWristStartingNearItsLimitDoesNotTurnTheCubeIntoTheTable) {
   EXPECT_EQ(far.steps, r.steps);
 }
 
+// A 4 m table: the target configuration 2.4 m further along it is CF_j-compliant, but far
+// beyond the arm's reach (about 1.45 m from the shoulder to A).
 TEST(HeldRelaxation, AGoalTheArmCannotReach) {
   Scene s;
   s.b = BoxPart(Vector3d(4.0, 0.6, 0.2));

@@ -138,6 +138,41 @@ inline bool PairInClosure(const ContactGeometry& a, const ContactGeometry& b, El
   return false;
 }
 
+// True when EC `ec`, of a query's PC `of`, holds principal contact `pc` in place: its elements
+// lie in pc's closure and its normal is one pc constrains. An EC's normal comes from its PC's
+// face (B's for a vertex-face or edge-face, A's for a face-vertex or face-edge, either of a
+// face-face) or, for an edge or vertex contact, from its elements. It is pc's when that face
+// is pc's own, or holds pc's edge for two crossing edges; an edge or vertex contact's must lie
+// in pc's closure; any normal holds parallel edges and vertex contacts. A cube edge lying
+// along the corner line of a floor and a wall touches both: the EC of its face-face contact
+// with the wall, along the wall's normal, lies in the closure of the floor's PC but does not
+// hold the cube on the floor.
+inline bool EcHolds(const ContactGeometry& a, const ContactGeometry& b, const ElementaryContact& ec,
+                    const PrincipalContact& of, const PrincipalContact& pc) {
+  if (!PairInClosure(a, b, ec.a, ec.b, pc)) return false;
+  if (IsDegenerate(pc.type)) return true;
+  const bool face_a = of.a.kind == ElementKind::kFace, face_b = of.b.kind == ElementKind::kFace;
+  if (!face_a && !face_b) return PairInClosure(a, b, of.a, of.b, pc);
+  if (pc.type == PcType::kEdgeEdgeCross) {
+    return (face_a && a.InClosure(pc.a, of.a)) || (face_b && b.InClosure(pc.b, of.b));
+  }
+  return (face_a && of.a == pc.a) || (face_b && of.b == pc.b);
+}
+
+// True when EC `ec` of a query whose CF is `found` holds at least one PC of `cf`. An EC
+// without its PC (not from that query) holds by the closure rule alone.
+inline bool EcHolds(const ContactGeometry& a, const ContactGeometry& b,
+                    const ContactFormation& found, const ElementaryContact& ec,
+                    const ContactFormation& cf) {
+  const bool known = ec.pc >= 0 && ec.pc < static_cast<int>(found.pcs.size());
+  for (const PrincipalContact& pc : cf.pcs) {
+    if (known ? EcHolds(a, b, ec, found.pcs[ec.pc], pc) : PairInClosure(a, b, ec.a, ec.b, pc)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // The parallel-edge rule: two edges of lengths la and lb with unit directions ua and ub (in
 // one frame) are parallel when the sine of their angle, times the shorter length, is at most
 // the tolerance, i.e. the shorter edge's ends stray at most `tol` from parallel. Their contact

@@ -557,7 +557,7 @@ bool BuildWrench(const ControllerModel& m, ControllerWorkspace& ws, const Motion
   auto role = [&](SpringRole r) -> const RoleSpec& { return roles[static_cast<int>(r)]; };
   ws.springs.clear();
   for (const ElementaryContact& ec : cr.ecs) {
-    if (contact::PairInClosure(m.a(), m.b(), ec.a, ec.b, task.constraining)) {
+    if (contact::EcHolds(m.a(), m.b(), cr.cf, ec, task.constraining)) {
       ws.springs.push_back(MakeSpring(role(SpringRole::kConstraining), SpringRole::kConstraining,
                                       ec.p_A_W, ec.p_B_W, ec.nhat_BA_W));
     }

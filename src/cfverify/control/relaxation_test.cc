@@ -138,6 +138,45 @@ TEST(FreeRelaxation, CornerFromThreeFaceFaceToTwo) {
   ExpectRelaxedTo(m, r, c.to, c.goal);
 }
 
+// The corner case left with the floor's face-face only: both walls' contacts break. The cube
+// is turned 0.1 mrad about x and 0.03 mrad about z through the corner, as a settled seed rests
+// (its faces still within the tolerance of all three): its bottom edges then cross the corner
+// lines where the floor meets the walls, and each wall's face-face contact has edge-edge ECs
+// there (along the wall's normal) whose elements lie in the closure of the floor's PC. They
+// must not hold the cube on the floor: constraining springs along the walls' normals would hold
+// it against the walls it has to leave, and it would pivot about them instead (a local
+// minimum).
+Case CornerToTheFloorOnly(const ControllerModel& m, const Eigen::Matrix3d& R) {
+  Case c = CornerThreeToTwo(m, R);
+  const Pose turn =
+      At(Vector3d::Zero(), (Eigen::AngleAxisd(3e-5, kZ) * Eigen::AngleAxisd(1e-4, kX)).matrix());
+  c.start = m.X_WB() * turn * m.X_WB().inverse() * c.start;
+  const Vector3d origin = m.X_WB().translation();
+  const ElementRef floor = FaceWithNormal(m.b(), m.X_WB(), kZ, &origin);
+  const ContactFormation from = c.from;
+  c.to = ContactFormation{};
+  for (const PrincipalContact& pc : from.pcs) {
+    if (pc.b == floor) c.to.pcs.push_back(pc);
+  }
+  return c;
+}
+
+TEST(FreeRelaxation, CornerFromThreeFaceFaceToTheFloorOnly) {
+  const ControllerModel m = Free(Corner(Vector3d::Zero()));
+  const Case c = CornerToTheFloorOnly(m, Eigen::Matrix3d::Identity());
+  ASSERT_EQ(c.to.pcs.size(), 1u);
+  ASSERT_EQ(Detect(m, c.start), c.from) << Detect(m, c.start).ToString();
+  const RelaxationResult r = RunFree(m, c, /*with_goal=*/false);
+  ExpectRelaxedTo(m, r, c.to, std::nullopt);
+  // Off both walls: A moved along +x and +y, and stayed on the floor.
+  const Vector3d moved = r.X_WA_final.translation() - c.start.translation();
+  std::printf("[ corner ] moved (%.3g, %.3g, %.3g) um\n", 1e6 * moved.x(), 1e6 * moved.y(),
+              1e6 * moved.z());
+  EXPECT_GT(moved.x(), m.params().break_distance);
+  EXPECT_GT(moved.y(), m.params().break_distance);
+  EXPECT_LT(std::abs(moved.z()), m.params().contact_tolerance);
+}
+
 // The paper's Fig. 6: from face-face to face-edge, the cube's bottom face tipping over the
 // table's edge. The start holds none of the edge-edge ECs the face-edge CF needs, so phase 1
 // must first slide the cube over the edge.
@@ -278,6 +317,16 @@ TEST(HeldRelaxation, CornerFromThreeFaceFaceToTwo) {
   ExpectCaseIsConsistent(m, c);
   const RelaxationResult r = RunHeld(m, c);
   ExpectRelaxedTo(m, r, c.to, c.goal);
+  ExpectPosesFollowTheArm(m, r);
+}
+
+TEST(HeldRelaxation, CornerFromThreeFaceFaceToTheFloorOnly) {
+  const ControllerModel m = Held(Corner({0.05, 0.8, 0.4}));
+  const Case c = CornerToTheFloorOnly(m, testing::DownAt(Vector3d::Zero()).linear());
+  ASSERT_EQ(c.to.pcs.size(), 1u);
+  ASSERT_EQ(Detect(m, c.start), c.from) << Detect(m, c.start).ToString();
+  const RelaxationResult r = RunHeld(m, c, /*with_goal=*/false);
+  ExpectRelaxedTo(m, r, c.to, std::nullopt);
   ExpectPosesFollowTheArm(m, r);
 }
 

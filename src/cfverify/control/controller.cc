@@ -499,9 +499,10 @@ bool AddJointSprings(const ControllerModel& m, ControllerWorkspace& ws, const Mo
   ws.k_tau.setZero();
   // Each limit spring rests at limit_rest (the margin, or nearer: BeginMotion), stiffer in
   // proportion, so that its torque at the limit is always joint_limit_stiffness * margin.
+  // (The margin's own stiffness is taken as it is: k * m / m need not round to k.)
   auto stiffness = [&P](double rest) {
-    return rest == P.joint_limit_margin ? P.joint_limit_stiffness
-                                        : P.joint_limit_stiffness * P.joint_limit_margin / rest;
+    return rest < P.joint_limit_margin ? P.joint_limit_stiffness * P.joint_limit_margin / rest
+                                       : P.joint_limit_stiffness;
   };
   for (int i = 0; i < n; ++i) {
     const double d_lo = q[i] - lo[i], d_hi = hi[i] - q[i];

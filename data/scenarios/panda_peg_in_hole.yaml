@@ -1,8 +1,8 @@
 # The AGH square peg (A) held at its top end by a Franka Panda (panda_link8, the flange; a
 # sampled IK set of its 7 joints, docs/robot.md), its block (B) on a table 0.5 m in front of the
 # robot's base. The graph is generated from the peg_in_hole seeds. Measured (cfverify verify,
-# 1 or 2 threads): 28 of 28 states feasible, 82 of 84 transitions, every state reachable; 26 of
-# the 27 joins of the reachability search end with a self-motion (docs/verification.md).
+# 1 or 2 threads): 36 of 36 states feasible, 124 of 124 transitions, every state reachable; 34 of
+# the 36 joins of the reachability search end with a self-motion (docs/verification.md).
 robot:
   urdf: ../robots/franka_panda/panda.urdf
   package_path: [../robots/franka_panda]

@@ -1,7 +1,7 @@
 # The AGH square peg (A) held at its top end by a UR5e (tool0; closed-form IK of the UR family,
 # docs/robot.md), its block (B) on a table 0.47 m in front of the robot's base. The graph is
-# generated from the peg_in_hole seeds. Measured (cfverify verify, 1 thread): 28 of 28 states
-# feasible, 82 of 84 transitions, every state reachable.
+# generated from the peg_in_hole seeds. Measured (cfverify verify, 1 thread): 36 of 36 states
+# feasible, 124 of 124 transitions, every state reachable.
 robot:
   urdf: ../robots/ur5e/ur5e.urdf
   package_path: [../robots/ur5e]

@@ -163,7 +163,8 @@ def test_verify_gives_the_command_lines_result(peg_result):
 
 def test_a_chain_is_a_joint_trajectory(peg, peg_result):
     reachable = peg_result.reachable_nodes
-    assert len(reachable) == 28
+    # Every state of the peg's graph is reachable (docs/verification.md, bundled scenarios).
+    assert len(reachable) == peg_result.counts["nodes"] > 0
     chains = [peg_result.chain(i) for i in reachable]
     shapes = {c.shape[1] for c in chains if c is not None and len(c)}
     assert shapes == {6}

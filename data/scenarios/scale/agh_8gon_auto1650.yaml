@@ -1,6 +1,6 @@
 # The scale benchmark's scenario (bench/bench_scale.cc, docs/benchmarks.md): the AGH octagonal
 # peg (A) held at its top end by the Kuka 361, its block (B) on a table in front of the robot,
-# the graph generated from 1,650 automatic seeds (1,638 states and 3,027 arcs).
+# the graph generated from 1,650 automatic seeds (1,657 states and 3,165 arcs).
 robot:
   urdf: ../../robots/kuka361/kuka361.urdf
 part_a:

@@ -248,6 +248,25 @@ double MaxGoalDistance(const ControllerModel& m, const MotionTask& task, const P
   return d;
 }
 
+// The instantaneous relaxation's distance to its end: how far its least separated relaxation
+// EC still is from break_distance (0 when every one is broken), and that EC.
+struct RelaxationGap {
+  double gap = 0.0;
+  const TrackedEc* least = nullptr;
+  double distance = 0.0;  // the least separated EC's distance
+};
+RelaxationGap RelaxationGapAt(const ControllerModel& m, const MotionTask& task, const Pose& X_WA) {
+  RelaxationGap g;
+  Vector3d pa, pb, n;
+  double x;
+  for (const TrackedEc& t : task.relaxation) {
+    t.Evaluate(X_WA, m.X_WB(), &pa, &pb, &n, &x);
+    if (g.least == nullptr || x < g.distance) g.least = &t, g.distance = x;
+  }
+  if (g.least != nullptr) g.gap = std::max(0.0, m.params().break_distance - g.distance);
+  return g;
+}
+
 }  // namespace
 
 bool HoldsRequiredEcs(const contact::ContactResult& contacts,
@@ -863,6 +882,7 @@ std::string FailureMessage(const ControllerModel& m, const MotionTask& task,
     case MotionStatus::kUnwantedContact: {
       ContactFormation allowed = task.constraining;
       for (const auto& pc : task.allowed.pcs) allowed.pcs.push_back(pc);
+      allowed.Canonicalize();  // a PC both constraining and allowed once
       return StrCat("unwanted contact ", PcString(o.pc), " (allowed: the closure of ",
                     allowed.ToString(), ")");
     }
@@ -990,9 +1010,19 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
 
     if (++window_steps < P.stall_window_steps) continue;
     const double moved = MaxAnchorDisplacement(m, window_start, state.X_WA);
+    // The instantaneous relaxation turns A about the ECs it keeps, so a relaxation EC near
+    // them separates at a fraction of A's speed: it is moving on, not at rest, while its
+    // separation, at this window's pace, reaches break_distance within the step budget.
+    const bool relaxing = std::holds_alternative<CfReached>(task.end) && !task.relaxation.empty();
+    const double gap_before = relaxing ? RelaxationGapAt(m, task, window_start).gap : 0.0;
+    const RelaxationGap gap = relaxing ? RelaxationGapAt(m, task, state.X_WA) : RelaxationGap{};
     window_start = state.X_WA;
     window_steps = 0;
     if (moved >= stall_distance) continue;
+    if (relaxing && gap.gap > 0.0 && gap_before > gap.gap &&
+        gap.gap / (gap_before - gap.gap) * P.stall_window_steps <= max_steps - result.steps) {
+      continue;
+    }
     // At rest. A relaxation configuration may be a resting place short of the goal points
     // (the CF does not let them meet): it only needs CF_j's ECs.
     const auto* relaxation = std::get_if<RelaxationConfigurationReached>(&task.end);
@@ -1011,11 +1041,24 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
       return finish_at_last_check(MotionStatus::kJointLimit,
                                   StalledAtJointLimit(m, start_of_step, result.escapes));
     }
-    return finish_at_last_check(
-        MotionStatus::kLocalMinimum,
-        StrCat("A stopped ", MaxGoalDistance(m, task, start_of_step.X_WA),
-               " m short of its goal (moved ", moved, " m in ", P.stall_window_steps,
-               " steps) after ", result.escapes, " escape attempts"));
+    const std::string pace = StrCat("(moved ", moved, " m in ", P.stall_window_steps,
+                                    " steps) after ", result.escapes, " escape attempts");
+    if (const RelaxationGap at = RelaxationGapAt(m, task, start_of_step.X_WA);
+        relaxing && at.gap > 0.0) {
+      return finish_at_last_check(
+          MotionStatus::kLocalMinimum,
+          StrCat("A stopped with the relaxation EC ", contact::EcTypeName(at.least->type), "(",
+                 at.least->a.Name(), ",", at.least->b.Name(), ") at ", at.distance,
+                 " m, short of the break distance ", P.break_distance, " m ", pace));
+    }
+    if (std::holds_alternative<CfReached>(task.end)) {
+      return finish_at_last_check(MotionStatus::kLocalMinimum,
+                                  StrCat("A stopped in ", ws.contacts.cf.ToString(), " instead of ",
+                                         std::get<CfReached>(task.end).cf.ToString(), " ", pace));
+    }
+    return finish_at_last_check(MotionStatus::kLocalMinimum,
+                                StrCat("A stopped ", MaxGoalDistance(m, task, start_of_step.X_WA),
+                                       " m short of its goal ", pace));
   }
 }
 

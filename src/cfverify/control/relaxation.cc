@@ -207,7 +207,12 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     state = start;  // its CF is CF_i (WhyInvalidStart); phase 2 queries its contacts again
     res = before_phases;
     res.trajectory.push_back({1, state.X_WA, state.q, req.from});
-    if (!run(Phase2Task(m, req, state.X_WA), 2)) return phase1_failure;
+    if (!run(Phase2Task(m, req, state.X_WA), 2)) {
+      // Phase 1's failure is the answer; what stopped phase 2 from the start goes with it.
+      phase1_failure.message =
+          StrCat(phase1_failure.message, "; from the start instead, ", res.message);
+      return phase1_failure;
+    }
   } else if (!run(Phase2Task(m, req, state.X_WA), 2)) {
     return finish(res);
   }

@@ -196,6 +196,31 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     return true;
   };
 
+  // Phase 2 from where A is. The paper's instantaneous relaxation has no unintended springs
+  // (relaxation_avoids_unintended), so an element a few tolerances away that its turn brings
+  // down makes an unwanted contact; the graph's generation relaxes with them. When that is what
+  // stops it, phase 2 is tried again from the same state with them (docs/control.md), and when
+  // that fails as well, the first failure stands, the second's message with it.
+  auto run_phase2 = [&]() -> bool {
+    const MotionState from = state;
+    const RelaxationResult before = res;
+    MotionTask t2 = Phase2Task(m, req, state.X_WA);
+    if (run(t2, 2)) return true;
+    if (res.status != MotionStatus::kUnwantedContact || t2.avoid_unintended) return false;
+    RelaxationResult plain = res;
+    const MotionState plain_end = state;
+    const contact::ContactResult plain_contacts = ws.contacts;  // finish() reads its CF
+    state = from;
+    res = before;
+    t2.avoid_unintended = true;
+    if (run(t2, 2)) return true;
+    plain.message = StrCat(plain.message, "; with unintended springs, ", res.message);
+    res = std::move(plain);
+    state = plain_end;
+    ws.contacts = plain_contacts;
+    return false;
+  };
+
   // The three phases (paper, section V); phases 1 and 3 need the goal configuration. Phase 1
   // only seeks a configuration of CF_i from which the instantaneous relaxation reaches CF_j;
   // when it fails, phase 2 is tried from the start, which is one of CF_i too (docs/control.md),
@@ -207,13 +232,13 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     state = start;  // its CF is CF_i (WhyInvalidStart); phase 2 queries its contacts again
     res = before_phases;
     res.trajectory.push_back({1, state.X_WA, state.q, req.from});
-    if (!run(Phase2Task(m, req, state.X_WA), 2)) {
+    if (!run_phase2()) {
       // Phase 1's failure is the answer; what stopped phase 2 from the start goes with it.
       phase1_failure.message =
           StrCat(phase1_failure.message, "; from the start instead, ", res.message);
       return phase1_failure;
     }
-  } else if (!run(Phase2Task(m, req, state.X_WA), 2)) {
+  } else if (!run_phase2()) {
     return finish(res);
   }
   if (X_goal && req.end == RelaxationEnd::kAtGoal) {

@@ -235,8 +235,10 @@ TEST(FreeRelaxation, WithoutAGoalEndsAfterTheInstantaneousRelaxation) {
 // A wall 1.5 tolerances beside the cube's -x face. Tipping about the -x bottom edge swings
 // the top of that face toward the wall: it comes within the tolerance after moving 0.5
 // tolerance, long before the lifted side reaches the break distance (2.5 tolerances). The
-// instantaneous relaxation has no obstacle springs (paper, section V.B): it touches the wall.
-TEST(FreeRelaxation, BlockedByAWallIsAnUnwantedContact) {
+// paper's instantaneous relaxation has no obstacle springs (section V.B): it touches the wall.
+// Tried again with them, the wall holds the face off, the cube slides away from it as it tips,
+// and the relaxation succeeds; 20 tolerances away the wall is never near.
+TEST(FreeRelaxation, AWallBesideTheTippingFaceIsHeldOffOnTheSecondTry) {
   for (const double gap_tolerances : {1.5, 20.0}) {
     SCOPED_TRACE(gap_tolerances);
     const double tol = 1.7320508075688772e-5;  // DefaultTolerance: 1e-4 x the cube's diagonal
@@ -255,13 +257,51 @@ TEST(FreeRelaxation, BlockedByAWallIsAnUnwantedContact) {
     c.to = Cf({{PcType::kEdgeFace, EdgeBetween(m.a(), flat, -kZ, -kX), floor}});
     ASSERT_EQ(Detect(m, flat), c.from);
     const RelaxationResult r = RunFree(m, c, /*with_goal=*/false);
+    ExpectRelaxedTo(m, r, c.to, std::nullopt);
+    // Every state's CF is the floor's alone: the wall never came within the tolerance.
+    for (const TrajectoryPoint& p : r.trajectory) {
+      ASSERT_TRUE(p.cf == c.from || p.cf == c.to) << p.cf.ToString();
+    }
+    if (gap_tolerances < 2) {
+      EXPECT_GT(r.X_WA_final.translation().x(), 0.5 * tol) << "slid away from the wall";
+    }
+  }
+}
+
+// A roof 1.5 tolerances above the cube's top face: tipping about any bottom edge lifts the
+// opposite top edge by the lifted side's rise, 2.5 tolerances at the break distance, and no
+// slide helps. Both tries meet the roof; the first failure is the answer, the second's message
+// with it. 20 tolerances up, the roof is never near.
+TEST(FreeRelaxation, UnderALowRoofTheTipIsBlocked) {
+  for (const double gap_tolerances : {1.5, 20.0}) {
+    SCOPED_TRACE(gap_tolerances);
+    const double tol = 1.7320508075688772e-5;
+    const double roof = 0.1 + gap_tolerances * tol;
+    Scene s;
+    s.b = testing::Part(testing::MakeRoofedSlab(-0.3, 0.3, -0.2, -0.05, roof, roof + 0.05, 0.3));
+    const ControllerModel m = Free(s);
+    ASSERT_NEAR(m.params().contact_tolerance, tol, 1e-12);
+    const Pose flat = At({0, 0, 0.05});
+    const Vector3d on_floor(0.2, 0.2, 0.0), under_roof(0.2, 0.2, roof);
+    const ElementRef floor = FaceWithNormal(m.b(), m.X_WB(), kZ, &on_floor);
+    const ElementRef roof_face = FaceWithNormal(m.b(), m.X_WB(), -kZ, &under_roof);
+    Case c;
+    c.start = flat;
+    c.from = Cf({{PcType::kFaceFace, FaceWithNormal(m.a(), flat, -kZ), floor}});
+    c.to = Cf({{PcType::kEdgeFace, EdgeBetween(m.a(), flat, -kZ, kX), floor}});
+    ASSERT_EQ(Detect(m, flat), c.from);
+    const RelaxationResult r = RunFree(m, c, /*with_goal=*/false);
     if (gap_tolerances < 2) {
       std::printf("[ failure ] %s\n", r.message.c_str());
       EXPECT_EQ(r.status, MotionStatus::kUnwantedContact) << r.message;
       EXPECT_EQ(r.failed_phase, 2);
-      const Vector3d on_wall(wall, 0, 0.1);
-      const ElementRef wall_face = FaceWithNormal(m.b(), m.X_WB(), kX, &on_wall);
-      EXPECT_THAT(r.message, ::testing::HasSubstr("," + wall_face.Name() + ")"));
+      EXPECT_THAT(r.message, ::testing::StartsWith("phase 2: unwanted contact {"));
+      EXPECT_THAT(r.message, ::testing::HasSubstr("," + roof_face.Name() + ")"));
+      EXPECT_THAT(r.message, ::testing::HasSubstr("; with unintended springs, phase 2: "));
+      // Where the first try stopped: touching the roof.
+      bool at_roof = false;
+      for (const PrincipalContact& pc : r.final_cf.pcs) at_roof = at_roof || pc.b == roof_face;
+      EXPECT_TRUE(at_roof) << r.final_cf.ToString();
     } else {
       ExpectRelaxedTo(m, r, c.to, std::nullopt);
     }

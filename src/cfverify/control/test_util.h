@@ -155,6 +155,33 @@ inline geometry::TriangleMesh MakeBlockOnSlab(const Vector3d& lo, const Vector3d
   return m;
 }
 
+// A slab with a roof over it, open toward +x, +y and -y: the C-shaped profile of a floor
+// (x in [x0, x1], z in [z0, 0]), a back wall (x in [x0, x_wall], up to the roof) and a roof
+// (z in [h, h_top]), extruded along y over [-w, w]. 28 outward counter-clockwise triangles.
+inline geometry::TriangleMesh MakeRoofedSlab(double x0, double x1, double x_wall, double z0,
+                                             double h, double h_top, double w) {
+  geometry::TriangleMesh m;
+  m.source = "roofed slab";
+  // The profile in the x-z plane, counter-clockwise seen from -y.
+  const double P[8][2] = {{x0, z0},    {x1, z0}, {x1, 0.0},   {x_wall, 0.0},
+                          {x_wall, h}, {x1, h},  {x1, h_top}, {x0, h_top}};
+  for (const double y : {-w, w}) {
+    for (const auto& p : P) m.vertices_P.emplace_back(p[0], y, p[1]);
+  }
+  auto tri = [&](int p, int q, int r) { m.triangles.push_back({p, q, r}); };
+  const int caps[6][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 7}, {4, 5, 6}, {4, 6, 7}};
+  for (const auto& c : caps) {
+    tri(c[0], c[1], c[2]);              // y = -w, facing -y
+    tri(8 + c[0], 8 + c[2], 8 + c[1]);  // y = +w, facing +y
+  }
+  for (int i = 0; i < 8; ++i) {
+    const int j = (i + 1) % 8;
+    tri(i, 8 + j, j);  // the side through profile edge i -> j, facing out of the profile
+    tri(i, 8 + i, 8 + j);
+  }
+  return m;
+}
+
 // ---- The held A: the Kuka 361 ----
 
 using robot::testing::Kuka361;

@@ -19,7 +19,7 @@ cfverify_add_test(cfverify_checkpoint_test
 cfverify_add_test(cfverify_bundled_scenarios_test
   GROUPS "peg=BundledPeg.*:*BundledScenario.*/0" "corner=BundledCorner.*:*BundledScenario.*/1"
          "ur5e=*BundledScenario.*/2:*BundledArm.*/0" "panda=*BundledScenario.*/3:*BundledArm.*/1:BundledPanda.*"
-         "panda_nodes=PandaNodes.*" "slow_relaxation=SlowRelaxation.*"
+         "panda_nodes=PandaNodes.*" "relaxation_arcs=RelaxationArcs.*"
          "tolerance_edge=ToleranceEdge.*"
-  SOURCES bundled_scenarios_test.cc panda_nodes_test.cc slow_relaxation_test.cc tolerance_edge_test.cc
+  SOURCES bundled_scenarios_test.cc panda_nodes_test.cc relaxation_arcs_test.cc tolerance_edge_test.cc
   DEPS cfverify::verify fcl)

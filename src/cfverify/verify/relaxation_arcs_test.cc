@@ -1,16 +1,24 @@
-// Two relaxation arcs of the scale scenario's graph (the AGH octagonal peg held by the Kuka 361
-// over its block; graph of agh_8gon_auto1650.yaml), on the real parts:
+// Relaxation arcs of generated graphs whose verdicts were false "infeasible", on the real parts
+// (RelaxationArcs.* of docs/control.md's examples):
 //
-// - state 1459, {edge-face(e2,f3)}, toward 1636, {edge-edge(e2,e24)}. The peg's bottom edge e2
-//   lies on the block's top face f3 from its end vertex v0 to the hole's rim e24, 4.2 mm away,
-//   and the relaxation lifts v0 off f3 by turning the peg about the rim. v0 separates at about
-//   a twelfth of the speed of the peg's far corners, 1 um per 100 steps near the end, and the
-//   corners' speed sits at the stall threshold (5 % of the largest step): the instantaneous
-//   relaxation is moving on, not at rest. Counted by A's speed alone it was a local minimum
-//   1,900 steps into phase 2 with v0 1.1 um short of the break distance.
-// - state 615, {vertex-face(v0,f3) edge-edge(e2,e34)}, toward 1536, {edge-edge(e2,e34)}: e2
-//   crosses f3's edge e34 11 um from v0, which rests on f3. Phase 1 loses v0's contact at once,
-//   and phase 2 from the start lays e2 on f3; the answer says both.
+// - the scale scenario (the AGH octagonal peg held by the Kuka 361 over its block; graph of
+//   agh_8gon_auto1650.yaml), state 1459, {edge-face(e2,f3)}, toward 1636, {edge-edge(e2,e24)}.
+//   The peg's bottom edge e2 lies on the block's top face f3 from its end vertex v0 to the
+//   hole's rim e24, 4.2 mm away, and the relaxation lifts v0 off f3 by turning the peg about the
+//   rim. v0 separates at about a twelfth of the speed of the peg's far corners, 1 um per 100
+//   steps near the end, and the corners' speed sits at the stall threshold (5 % of the largest
+//   step): the instantaneous relaxation is moving on, not at rest. Counted by A's speed alone it
+//   was a local minimum 1,900 steps into phase 2 with v0 1.1 um short of the break distance.
+// - the same graph, state 615, {vertex-face(v0,f3) edge-edge(e2,e34)}, toward 1536,
+//   {edge-edge(e2,e34)}: e2 crosses f3's edge e34 11 um from v0, which rests on f3. Phase 1 loses
+//   v0's contact at once, and phase 2 from the start lays e2 on f3, with or without the
+//   unintended springs; the answer says all three (this one stays infeasible).
+// - the demo's corner (a 10 cm cube held by the Kuka 361 in the corner of corner_block.obj),
+//   state 133, {edge-face(e4,f5) edge-face(e7,f6) face-face(f0,f7)}, toward 38,
+//   {vertex-face(v1,f5) edge-face(e1,f7)}: the cube leans on the wall f7 with its face and on
+//   the floor f5 and the wall f6 with two edges. Phase 1 meets the wall f6; phase 2 from the
+//   start, tipping the cube onto one vertex, lays its edge e3 on the floor. With the unintended
+//   springs (as the generation relaxes) the floor holds e3 off and the cube reaches CF_j.
 #include <initializer_list>
 #include <random>
 #include <string>
@@ -40,6 +48,11 @@ const scenario::ScenarioModels& Models() {
                                                            "scale" / "agh_8gon_auto1650.yaml"));
   return models;
 }
+const scenario::ScenarioModels& CornerModels() {
+  static const scenario::ScenarioModels models = scenario::BuildScenarioModels(
+      scenario::LoadScenario(RepositoryDataDir() / "scenarios" / "cube_in_corner.yaml"));
+  return models;
+}
 
 VectorXd Q(std::initializer_list<double> v) {
   VectorXd q(static_cast<Eigen::Index>(v.size()));
@@ -67,7 +80,7 @@ double V0AboveF3(const ControllerModel& m, const VectorXd& q) {
   return f3.normal_P.dot(X_BA * m.a().poly().vertices()[0].p_P) - f3.offset;
 }
 
-TEST(SlowRelaxation, ARelaxationECSeparatingSlowlyIsNotAtRest) {
+TEST(RelaxationArcs, ARelaxationECSeparatingSlowlyIsNotAtRest) {
   const ControllerModel& m = *Models().held;
   ControllerWorkspace ws(m);
   const control::RelaxationRequest req =
@@ -90,7 +103,7 @@ TEST(SlowRelaxation, ARelaxationECSeparatingSlowlyIsNotAtRest) {
                                testing::RelaxationCfs(m, req.from, req.to)));
 }
 
-TEST(SlowRelaxation, APhaseOneFailureSaysWhyPhaseTwoFromTheStartFailedToo) {
+TEST(RelaxationArcs, APhaseOneFailureSaysWhyEveryPhaseTwoFromTheStartFailedToo) {
   const ControllerModel& m = *Models().held;
   ControllerWorkspace ws(m);
   const control::RelaxationRequest req =
@@ -106,7 +119,32 @@ TEST(SlowRelaxation, APhaseOneFailureSaysWhyPhaseTwoFromTheStartFailedToo) {
   EXPECT_EQ(r.message,
             "phase 1: lost the contact {vertex-face(v0,f3)} that the motion must keep; from the "
             "start instead, phase 2: unwanted contact {edge-face(e2,f3)} (allowed: the closure "
-            "of {vertex-face(v0,f3) edge-edge(e2,e34)})");
+            "of {vertex-face(v0,f3) edge-edge(e2,e34)}); with unintended springs, phase 2: "
+            "unwanted contact {edge-face(e2,f3)} (allowed: the closure of {vertex-face(v0,f3) "
+            "edge-edge(e2,e34)})");
+}
+
+TEST(RelaxationArcs, AnEdgeThePlainRelaxationLaysOnTheFloorIsHeldOffOnTheSecondTry) {
+  const ControllerModel& m = *CornerModels().held;
+  ControllerWorkspace ws(m);
+  const control::RelaxationRequest req =
+      Request("{edge-face(e4,f5) edge-face(e7,f6) face-face(f0,f7)}",
+              "{vertex-face(v1,f5) edge-face(e1,f7)}",
+              Q({-0.11708676935868417, 1.0766176158118135, 1.3280480683003986,
+                 -7.55988630962682e-05, 0.737359088932919, -0.11703079656670308}),
+              Q({-0.11681711220086194, 1.0766241014339668, 1.327940053784976,
+                 -0.0012977250656111459, 0.7373642191230584, -0.11585651289381428}));
+  std::mt19937_64 rng(1);
+  const control::RelaxationResult r = control::RunRelaxation(m, ws, req, rng);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.final_cf, req.to);
+  // Phase 1 failed and left no step; the witness is the start, then phase 2 from it.
+  EXPECT_EQ(r.steps[0], 0);
+  EXPECT_GT(r.steps[1], 0);
+  EXPECT_EQ(r.trajectory.front().q, req.q_start);
+  EXPECT_EQ(static_cast<int>(r.trajectory.size()), r.steps[1] + 2);
+  EXPECT_TRUE(testing::Replays(m, testing::RowsOf(r.trajectory),
+                               testing::RelaxationCfs(m, req.from, req.to)));
 }
 
 }  // namespace

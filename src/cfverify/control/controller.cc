@@ -1010,18 +1010,21 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
 
     if (++window_steps < P.stall_window_steps) continue;
     const double moved = MaxAnchorDisplacement(m, window_start, state.X_WA);
+    const Pose window_from = window_start;
+    window_start = state.X_WA;
+    window_steps = 0;
+    if (moved >= stall_distance) continue;
     // The instantaneous relaxation turns A about the ECs it keeps, so a relaxation EC near
     // them separates at a fraction of A's speed: it is moving on, not at rest, while its
     // separation, at this window's pace, reaches break_distance within the step budget.
     const bool relaxing = std::holds_alternative<CfReached>(task.end) && !task.relaxation.empty();
-    const double gap_before = relaxing ? RelaxationGapAt(m, task, window_start).gap : 0.0;
-    const RelaxationGap gap = relaxing ? RelaxationGapAt(m, task, state.X_WA) : RelaxationGap{};
-    window_start = state.X_WA;
-    window_steps = 0;
-    if (moved >= stall_distance) continue;
-    if (relaxing && gap.gap > 0.0 && gap_before > gap.gap &&
-        gap.gap / (gap_before - gap.gap) * P.stall_window_steps <= max_steps - result.steps) {
-      continue;
+    if (relaxing) {
+      const double gap_before = RelaxationGapAt(m, task, window_from).gap;
+      const double gap = RelaxationGapAt(m, task, state.X_WA).gap;
+      if (gap > 0.0 && gap_before > gap &&
+          gap / (gap_before - gap) * P.stall_window_steps <= max_steps - result.steps) {
+        continue;
+      }
     }
     // At rest. A relaxation configuration may be a resting place short of the goal points
     // (the CF does not let them meet): it only needs CF_j's ECs.

@@ -19,7 +19,6 @@
 //   the floor f5 and the wall f6 with two edges. Phase 1 meets the wall f6; phase 2 from the
 //   start, tipping the cube onto one vertex, lays its edge e3 on the floor. With the unintended
 //   springs (as the generation relaxes) the floor holds e3 off and the cube reaches CF_j.
-#include <initializer_list>
 #include <random>
 #include <string>
 
@@ -29,8 +28,10 @@
 #include "cfverify/contact/contact_types.h"
 #include "cfverify/control/controller.h"
 #include "cfverify/control/relaxation.h"
+#include "cfverify/robot/test_util.h"
 #include "cfverify/scenario/scenario.h"
 #include "cfverify/verify/replay_testing.h"
+#include "cfverify/verify/scenario_testing.h"
 
 namespace cfverify::verify {
 namespace {
@@ -42,24 +43,12 @@ using control::ControllerWorkspace;
 using control::MotionStatus;
 using Eigen::VectorXd;
 
-const scenario::ScenarioModels& Models() {
-  static const scenario::ScenarioModels models =
-      scenario::BuildScenarioModels(scenario::LoadScenario(RepositoryDataDir() / "scenarios" /
-                                                           "scale" / "agh_8gon_auto1650.yaml"));
-  return models;
-}
-const scenario::ScenarioModels& CornerModels() {
-  static const scenario::ScenarioModels models = scenario::BuildScenarioModels(
-      scenario::LoadScenario(RepositoryDataDir() / "scenarios" / "cube_in_corner.yaml"));
-  return models;
-}
+using robot::testing::Q;
 
-VectorXd Q(std::initializer_list<double> v) {
-  VectorXd q(static_cast<Eigen::Index>(v.size()));
-  int i = 0;
-  for (const double x : v) q[i++] = x;
-  return q;
+const ControllerModel& ScaleModel() {
+  return *testing::BundledModels("scale/agh_8gon_auto1650.yaml").held;
 }
+const ControllerModel& CornerModel() { return *testing::BundledModels("cube_in_corner.yaml").held; }
 
 control::RelaxationRequest Request(const std::string& from, const std::string& to,
                                    const VectorXd& q_start, const VectorXd& q_goal) {
@@ -72,6 +61,13 @@ control::RelaxationRequest Request(const std::string& from, const std::string& t
   return req;
 }
 
+// The arc check's relaxation of `req` on model m, seed 1.
+control::RelaxationResult Relax(const ControllerModel& m, const control::RelaxationRequest& req) {
+  ControllerWorkspace ws(m);
+  std::mt19937_64 rng(1);
+  return control::RunRelaxation(m, ws, req, rng);
+}
+
 // v0's height over the block's top face f3, from forward kinematics.
 double V0AboveF3(const ControllerModel& m, const VectorXd& q) {
   robot::RobotWorkspace rws(m.held()->robot());
@@ -81,8 +77,7 @@ double V0AboveF3(const ControllerModel& m, const VectorXd& q) {
 }
 
 TEST(RelaxationArcs, ARelaxationECSeparatingSlowlyIsNotAtRest) {
-  const ControllerModel& m = *Models().held;
-  ControllerWorkspace ws(m);
+  const ControllerModel& m = ScaleModel();
   const control::RelaxationRequest req =
       Request("{edge-face(e2,f3)}", "{edge-edge(e2,e24)}",
               Q({-0.12152794765982383, 0.9511344624994371, 1.515830282875155, -3.1366315347478455,
@@ -91,8 +86,7 @@ TEST(RelaxationArcs, ARelaxationECSeparatingSlowlyIsNotAtRest) {
                  -0.6835707120580715, 0.4805983712550822}));
   const double tol = m.params().contact_tolerance;
   ASSERT_LT(V0AboveF3(m, req.q_start), tol) << "v0 starts on f3";
-  std::mt19937_64 rng(1);
-  const control::RelaxationResult r = control::RunRelaxation(m, ws, req, rng);
+  const control::RelaxationResult r = Relax(m, req);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(r.final_cf, req.to);
   // Phase 2 runs past the old stall (1,900 steps) to v0 beyond the break distance.
@@ -104,16 +98,14 @@ TEST(RelaxationArcs, ARelaxationECSeparatingSlowlyIsNotAtRest) {
 }
 
 TEST(RelaxationArcs, APhaseOneFailureSaysWhyEveryPhaseTwoFromTheStartFailedToo) {
-  const ControllerModel& m = *Models().held;
-  ControllerWorkspace ws(m);
+  const ControllerModel& m = ScaleModel();
   const control::RelaxationRequest req =
       Request("{vertex-face(v0,f3) edge-edge(e2,e34)}", "{edge-edge(e2,e34)}",
               Q({-0.20225600823233478, 0.9274825379286464, 1.6571511526160032, -1.1859859420149745,
                  -0.1101900991893878, 1.0139283700172637}),
               Q({-0.2023103245214901, 0.9274704091270959, 1.6571639877250253, -1.1870355140102264,
                  -0.1105338709682604, 1.0150066211354136}));
-  std::mt19937_64 rng(1);
-  const control::RelaxationResult r = control::RunRelaxation(m, ws, req, rng);
+  const control::RelaxationResult r = Relax(m, req);
   ASSERT_EQ(r.status, MotionStatus::kLostContact) << r.message;
   EXPECT_EQ(r.failed_phase, 1);
   EXPECT_EQ(r.message,
@@ -125,8 +117,7 @@ TEST(RelaxationArcs, APhaseOneFailureSaysWhyEveryPhaseTwoFromTheStartFailedToo) 
 }
 
 TEST(RelaxationArcs, AnEdgeThePlainRelaxationLaysOnTheFloorIsHeldOffOnTheSecondTry) {
-  const ControllerModel& m = *CornerModels().held;
-  ControllerWorkspace ws(m);
+  const ControllerModel& m = CornerModel();
   const control::RelaxationRequest req =
       Request("{edge-face(e4,f5) edge-face(e7,f6) face-face(f0,f7)}",
               "{vertex-face(v1,f5) edge-face(e1,f7)}",
@@ -134,8 +125,7 @@ TEST(RelaxationArcs, AnEdgeThePlainRelaxationLaysOnTheFloorIsHeldOffOnTheSecondT
                  -7.55988630962682e-05, 0.737359088932919, -0.11703079656670308}),
               Q({-0.11681711220086194, 1.0766241014339668, 1.327940053784976,
                  -0.0012977250656111459, 0.7373642191230584, -0.11585651289381428}));
-  std::mt19937_64 rng(1);
-  const control::RelaxationResult r = control::RunRelaxation(m, ws, req, rng);
+  const control::RelaxationResult r = Relax(m, req);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(r.final_cf, req.to);
   // Phase 1 failed and left no step; the witness is the start, then phase 2 from it.

@@ -14,7 +14,6 @@
 // and the second an "infeasible" one, because a fixed step whose displacement exceeded max_step
 // by a rounding error was taken for a long step and undone, again and again, until the motion
 // counted as at rest.
-#include <initializer_list>
 #include <random>
 #include <vector>
 
@@ -24,8 +23,10 @@
 #include "cfverify/contact/contact_types.h"
 #include "cfverify/control/controller.h"
 #include "cfverify/control/relaxation.h"
+#include "cfverify/robot/test_util.h"
 #include "cfverify/scenario/scenario.h"
 #include "cfverify/verify/replay_testing.h"
+#include "cfverify/verify/scenario_testing.h"
 
 namespace cfverify::verify {
 namespace {
@@ -37,18 +38,10 @@ using control::ControllerWorkspace;
 using control::MotionStatus;
 using Eigen::VectorXd;
 
-const scenario::ScenarioModels& Models() {
-  static const scenario::ScenarioModels models =
-      scenario::BuildScenarioModels(scenario::LoadScenario(RepositoryDataDir() / "scenarios" /
-                                                           "scale" / "agh_8gon_auto1650.yaml"));
-  return models;
-}
+using robot::testing::Q;
 
-VectorXd Q(std::initializer_list<double> v) {
-  VectorXd q(static_cast<Eigen::Index>(v.size()));
-  int i = 0;
-  for (const double x : v) q[i++] = x;
-  return q;
+const scenario::ScenarioModels& Models() {
+  return testing::BundledModels("scale/agh_8gon_auto1650.yaml");
 }
 
 // The start (two roundings of one pose: joint 1 one step of its last bit apart) and two

@@ -936,6 +936,7 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     result.status = status;
     result.message = std::move(message);
     result.final_cf = ws.contacts.cf;
+    result.X_WA_passed = state.X_WA;
     return result;
   };
   // The ends found after a step (step budget, rest): Step checked the state it started from,
@@ -984,7 +985,9 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     }
     if (o.status == StepStatus::kDone) return finish(MotionStatus::kSuccess, "");
     if (o.status == StepStatus::kFailed) {
-      return finish(o.reason, FailureMessage(m, task, state, o));
+      MotionResult failed = finish(o.reason, FailureMessage(m, task, state, o));
+      failed.X_WA_passed = before.X_WA;  // checked by the step before this one
+      return failed;
     }
     before = start_of_step;
     last_step = o.displacement;

@@ -352,6 +352,10 @@ struct MotionResult {
   int steps = 0;        // steps taken (states evaluated - 1)
   int escapes = 0;      // escape attempts started
   contact::ContactFormation final_cf;
+  // The last state whose checks passed: where the motion ends when it succeeds, uses its step
+  // budget or comes to rest; the state before the failing one when a check fails (the start
+  // when steps == 0: no state passed then).
+  Pose X_WA_passed = Pose::Identity();
   bool ok() const { return status == MotionStatus::kSuccess; }
 };
 

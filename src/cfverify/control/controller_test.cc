@@ -117,6 +117,47 @@ TEST_F(FreeCubeOnTable, StepBudgetIsReported) {
   EXPECT_EQ(at_end.cf, r.final_cf);
 }
 
+// A motion that fails a check says where it last passed one: the cube, pulled across the floor
+// into a block 1 mm ahead with no springs to hold it off, touches the block; the state before
+// that step still has the floor's CF alone, one step from where the motion failed.
+TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
+  const auto cube = BoxPart(Vector3d::Constant(0.1));
+  const auto floor = testing::Part(testing::MakeBlockOnSlab({-0.3, -0.3, -0.05}, {0.3, 0.3, 0.0},
+                                                            {0.051, -0.1, 0.0}, {0.07, 0.1, 0.15}));
+  const ControllerModel model(cube, floor, Pose::Identity());
+  const Pose start = At({0.0, 0.0, 0.05});
+  ContactFormation cf;
+  GoalEcPoints(model, start, &cf);
+  ASSERT_EQ(cf.pcs.size(), 1u);
+  MotionTask task;
+  task.constraining = cf;
+  task.goal_points = PoseGoalPoints(model, At({0.03, 0.0, 0.05}));
+  task.avoid_unintended = false;
+  task.escapes = false;
+  MotionState state;
+  state.X_WA = start;
+  ControllerWorkspace ws(model);
+  std::mt19937_64 rng(1);
+  const MotionResult r = RunMotion(model, ws, task, state, rng);
+  ASSERT_EQ(r.status, MotionStatus::kUnwantedContact) << r.message;
+  const double tol = model.params().contact_tolerance;
+  auto detect = [&](const Pose& X_WA) {
+    return contact::DetectContacts(model.a(), model.b(), X_WA, Pose::Identity(), {tol});
+  };
+  // Where it failed: the block's face touches.
+  const contact::ContactResult failed = detect(state.X_WA);
+  EXPECT_EQ(failed.cf, r.final_cf);
+  EXPECT_GT(failed.cf.pcs.size(), 1u) << failed.cf.ToString();
+  // Where it last passed: the floor's CF alone, not penetrating, the cube within one step of
+  // the block's reach and most of the gap crossed.
+  const contact::ContactResult passed = detect(r.X_WA_passed);
+  EXPECT_FALSE(passed.penetrating);
+  EXPECT_EQ(passed.cf, cf) << passed.cf.ToString();
+  EXPECT_LE(PoseDistance(model, r.X_WA_passed, state.X_WA), model.max_step() * (1 + 1e-6));
+  EXPECT_GT(PoseDistance(model, r.X_WA_passed, state.X_WA), 0.0);
+  EXPECT_GT(r.X_WA_passed.translation().x(), 0.001 - tol - model.max_step());
+}
+
 // A motion that comes to rest ends at a checked state too: the cube pressed into a table
 // corner by a goal beyond it stops, and its CF is the one detected where it stopped.
 TEST_F(FreeCubeOnTable, ARestingMotionEndsWhereItsContactsWereMeasured) {

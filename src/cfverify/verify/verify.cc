@@ -432,18 +432,30 @@ void SampleConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::G
       ++histogram[StrCat("motion rejected: ", e.what())];
       continue;
     }
+    // The sample is where the motion ended. While the node has no usable configuration, a
+    // motion that failed on the way (an unwanted contact, most often, or its budget) gives its
+    // last good configuration instead: it lies in the CF as well, and CheckConfiguration checks
+    // it as any other. A further configuration must come from a motion that ended: one that
+    // failed lies next to what stopped it, a poor start for the arcs.
+    std::string stopped;
     if (!motion.ok()) {
-      ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
-      continue;
+      if (motion.steps == 0 || r.feasible) {
+        ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
+        continue;
+      }
+      stopped = StrCat("its motion's last good configuration, ",
+                       control::MotionStatusName(motion.status));
     }
-    const Pose X_BA_sample = free.X_WB().inverse() * state.X_WA;
+    const Pose X_BA_sample = free.X_WB().inverse() * motion.X_WA_passed;
     ConfigOutcome s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
     if (s.candidates.empty()) {
-      ++histogram[std::string(NodeReasonName(s.reason))];
+      const std::string reason(NodeReasonName(s.reason));
+      ++histogram[stopped.empty() ? reason : StrCat(reason, " (", stopped, ")")];
     } else if (!r.feasible) {
       r.feasible = true;
       r.reason = NodeReason::kNone;
-      r.message = StrCat(r.message, "; sample ", k, " is feasible");
+      r.message = StrCat(r.message, "; sample ", k, " is feasible",
+                         stopped.empty() ? "" : StrCat(" (", stopped, ")"));
       r.sample = k;
       r.X_BA = X_BA_sample;
       r.ik_solutions = s.ik_solutions;

@@ -190,19 +190,21 @@ TEST(Verify, AnObstacleMakesExactlyTheNodesItBlocksAndTheirArcsInfeasible) {
   EXPECT_EQ(doc["counts"]["feasible_arcs"], 3);
 }
 
-// The node whose own configuration the fence blocks becomes feasible at a sampled
-// CF-compliant configuration away from it.
-TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
-  const Scene& s = Table().scene;
-  const ControllerModel free = Free(s);
+// Node 2 of the fenced table, its nodes checked with `samples` sampling motions of at most
+// `max_steps` steps each.
+std::vector<NodeResult> FencedNodes(int samples, int max_steps) {
+  const ControllerModel free = Free(Table().scene);
   VerifyOptions o;
-  o.samples = 20;
+  o.samples = samples;
+  o.sample_max_steps = max_steps;
   o.seed = 3;
   std::optional<int> start;
-  const std::vector<NodeResult> nodes =
-      CheckNodes({&FencedModel(), &free, &Table().graph}, o, &start);
-  const NodeResult& n = nodes[2];
-  std::printf("[ node 2 ] %s\n", n.message.c_str());
+  return CheckNodes({&FencedModel(), &free, &Table().graph}, o, &start);
+}
+
+// A sampled configuration of node 2, checked afresh: away from the node's own, compliant with
+// its CF, its joint vector collision-free and holding A there.
+void ExpectUsableSample(const NodeResult& n) {
   ASSERT_TRUE(n.feasible) << n.message;
   EXPECT_GT(n.sample, 0);
   EXPECT_GE(n.samples_tried, 1);
@@ -211,7 +213,6 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
           Eigen::AngleAxisd(n.X_BA.linear().transpose() * Table().graph.nodes[2].X_BA.linear())
               .angle(),
       1e-4);
-  // The sample is compliant with the node's CF, and its joint vector is collision-free.
   const ControllerModel& m = FencedModel();
   const contact::ContactResult c = contact::DetectContacts(
       m.a(), m.b(), m.X_WB() * n.X_BA, m.X_WB(), {m.params().contact_tolerance, false});
@@ -221,12 +222,34 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
   EXPECT_FALSE(robot::FindFirstCollision(m.held()->scene(), cws, n.q).has_value());
   robot::RobotWorkspace rws(m.held()->robot());
   EXPECT_LT((m.held()->PoseOfA(rws, n.q).matrix() - (m.X_WB() * n.X_BA).matrix()).norm(), 1e-8);
+}
+
+// The node whose own configuration the fence blocks becomes feasible at a sampled
+// CF-compliant configuration away from it.
+TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
+  const std::vector<NodeResult> nodes = FencedNodes(20, VerifyRequest{}.sample_max_steps);
+  std::printf("[ node 2 ] %s\n", nodes[2].message.c_str());
+  ExpectUsableSample(nodes[2]);
   // The other nodes did not need samples.
   for (const NodeResult& o2 : nodes) {
     if (o2.id != 2) {
       EXPECT_EQ(o2.sample, 0) << o2.id;
     }
   }
+}
+
+// A sampling motion cut short by its budget (2,000 steps: none reaches its target) leaves its
+// last good configuration, clear of the fence: one sample makes node 2 feasible, where a failed
+// motion used to be a failed sample.
+TEST(Verify, ASamplingMotionThatFailsOnTheWayLeavesItsLastGoodConfiguration) {
+  const std::vector<NodeResult> nodes = FencedNodes(1, 2000);
+  const NodeResult& n = nodes[2];
+  std::printf("[ node 2 ] %s\n", n.message.c_str());
+  ExpectUsableSample(n);
+  EXPECT_EQ(n.sample, 1);
+  EXPECT_THAT(
+      n.message,
+      HasSubstr("sample 1 is feasible (its motion's last good configuration, step_budget)"));
 }
 
 // Strict (the paper's arc check): every witness replays and runs from the from-node's joint

@@ -282,6 +282,7 @@ void RegisterRelax(CLI::App& app, CliContext& ctx) {
         {"phase_steps", r.phase_steps},
         {"failed_phase", r.failed_phase},
         {"escapes", r.escapes},
+        {"phase2_unintended_springs", r.phase2_unintended_springs},
         {"arc_check", verify::ArcCheckName(options.arc_check)},
         {"attempts", r.attempts},
         {"start_configuration", r.start_configuration},

@@ -205,7 +205,10 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     const MotionState from = state;
     const RelaxationResult before = res;
     MotionTask t2 = Phase2Task(m, req, state.X_WA);
-    if (run(t2, 2)) return true;
+    if (run(t2, 2)) {
+      res.phase2_unintended_springs = t2.avoid_unintended;
+      return true;
+    }
     if (res.status != MotionStatus::kUnwantedContact || t2.avoid_unintended) return false;
     RelaxationResult plain = res;
     const MotionState plain_end = state;
@@ -213,7 +216,10 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
     state = from;
     res = before;
     t2.avoid_unintended = true;
-    if (run(t2, 2)) return true;
+    if (run(t2, 2)) {
+      res.phase2_unintended_springs = true;
+      return true;
+    }
     plain.message = StrCat(plain.message, "; with unintended springs, ", res.message);
     res = std::move(plain);
     state = plain_end;
@@ -265,6 +271,7 @@ nlohmann::json RelaxationResultToJson(const RelaxationResult& r, bool with_traje
       {"message", r.message},
       {"steps", r.steps},
       {"escapes", r.escapes},
+      {"phase2_unintended_springs", r.phase2_unintended_springs},
   };
   nlohmann::json fin = {{"pose", PoseToJson(r.X_WA_final)},
                         {"cf", contact::ContactFormationToJson(r.final_cf)}};

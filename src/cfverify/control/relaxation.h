@@ -57,6 +57,10 @@ struct RelaxationResult {
   std::vector<TrajectoryPoint> trajectory;
   std::array<int, 3> steps{};  // steps of each phase
   int escapes = 0;             // escape attempts, all phases
+  // Phase 2 succeeded with unintended springs: its second try, after the paper's instantaneous
+  // relaxation (without them) stopped in an unwanted contact, or every try when the parameters
+  // ask for them (relaxation_avoids_unintended).
+  bool phase2_unintended_springs = false;
   Pose X_WA_final = Pose::Identity();
   Eigen::VectorXd q_final;  // held A
   Eigen::VectorXd q_goal;   // held A: the goal joint vector used in phase 3
@@ -81,8 +85,8 @@ RelaxationResult RunRelaxation(const ControllerModel& model, ControllerWorkspace
 
 // {"phase", "pose", "q" (held A), "cf"} per point.
 nlohmann::json TrajectoryToJson(const std::vector<TrajectoryPoint>& trajectory);
-// {"status", "ok", "failed_phase", "message", "steps", "escapes", "final": {pose, q, cf},
-//  "trajectory" (when asked)}.
+// {"status", "ok", "failed_phase", "message", "steps", "escapes", "phase2_unintended_springs",
+//  "final": {pose, q, cf}, "trajectory" (when asked)}.
 nlohmann::json RelaxationResultToJson(const RelaxationResult& result, bool with_trajectory);
 
 }  // namespace cfverify::control

@@ -262,6 +262,8 @@ TEST(FreeRelaxation, AWallBesideTheTippingFaceIsHeldOffOnTheSecondTry) {
     for (const TrajectoryPoint& p : r.trajectory) {
       ASSERT_TRUE(p.cf == c.from || p.cf == c.to) << p.cf.ToString();
     }
+    // The second try, with unintended springs, made the witness only beside the near wall.
+    EXPECT_EQ(r.phase2_unintended_springs, gap_tolerances < 2);
     if (gap_tolerances < 2) {
       EXPECT_GT(r.X_WA_final.translation().x(), 0.5 * tol) << "slid away from the wall";
     }

@@ -300,6 +300,17 @@ TEST(BundledCorner, ThePlateBlocksExactlyTheStatesWhereAHitsItAndTheRestIsReacha
   EXPECT_GT(blocked, 0) << "the revised graph must differ from the input";
   EXPECT_GT(feasible.size(), 0u);
   EXPECT_EQ(run.r.reachable_nodes, feasible);
+  // Tipping the cube about one vertex lays the next bottom edge on a floor; the paper's
+  // relaxation lands it, phase 2's second try holds it off. result.json says which arcs needed
+  // that try, only feasible ones, and counts them.
+  int with_springs = 0;
+  for (const auto& arc : run.doc.at("arcs")) {
+    if (!arc.at("phase2_unintended_springs").get<bool>()) continue;
+    ++with_springs;
+    EXPECT_EQ(arc.at("status"), "feasible") << arc.at("from") << "->" << arc.at("to");
+  }
+  EXPECT_GT(with_springs, 0);
+  EXPECT_EQ(run.doc.at("counts").at("feasible_arcs_unintended_springs"), with_springs);
 }
 
 // The peg on the UR5e (closed-form IK of the UR family) and on the Panda (7 joints, the sampled

@@ -309,6 +309,7 @@ ArcResult ReadArc(const json& j) {
   for (size_t i = 0; i < 3; ++i) a.phase_steps[i] = ReadInt32(phase_steps[i]);
   a.steps = ReadInt32(At(j, "steps"));
   a.escapes = ReadInt32(At(j, "escapes"));
+  a.phase2_unintended_springs = ReadBool(At(j, "phase2_unintended_springs"));
   a.start_configuration = ReadInt32(At(j, "start_configuration"));
   a.target_configuration = ReadInt32(At(j, "target_configuration"));
   a.attempts = ReadInt32(At(j, "attempts"));
@@ -436,6 +437,7 @@ std::string ArcRecordLine(const ArcResult& a) {
       .Raw("]");
   l.Key("steps").Int(a.steps);
   l.Key("escapes").Int(a.escapes);
+  l.Key("phase2_unintended_springs").Bool(a.phase2_unintended_springs);
   l.Key("start_configuration").Int(a.start_configuration);
   l.Key("target_configuration").Int(a.target_configuration);
   l.Key("attempts").Int(a.attempts);

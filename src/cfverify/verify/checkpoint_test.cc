@@ -134,6 +134,7 @@ void ExpectSameArc(const ArcResult& a, const ArcResult& b, bool timings = true) 
   EXPECT_EQ(a.phase_steps, b.phase_steps) << what;
   EXPECT_EQ(a.steps, b.steps) << what;
   EXPECT_EQ(a.escapes, b.escapes) << what;
+  EXPECT_EQ(a.phase2_unintended_springs, b.phase2_unintended_springs) << what;
   if (timings) {
     EXPECT_TRUE(SameBits(a.seconds, b.seconds)) << what;
   }
@@ -193,23 +194,30 @@ TEST(Checkpoint, NodeAndArcRecordsRoundTripBitForBit) {
   odd.X_BA.matrix()(3, 1) = 1e-300;
   odd.candidates = {odd.q.head(3), VectorXd(0)};
   odd.seconds = 0.1 + 0.2;
+  // An arc whose witness needed phase 2's second try (none of the table's does).
+  ArcResult odd_arc = run.arc_records[0];
+  odd_arc.from = 17;
+  odd_arc.phase2_unintended_springs = true;
 
   {
     auto writer = CheckpointWriter::Create(journal, "0123456789abcdef");
     for (const NodeResult& n : run.node_records) writer->Add(n);
     for (const ArcResult& a : run.arc_records) writer->Add(a);
     writer->Add(odd);
+    writer->Add(odd_arc);
     EXPECT_EQ(writer->records_written(),
-              static_cast<int>(run.node_records.size() + run.arc_records.size() + 1));
+              static_cast<int>(run.node_records.size() + run.arc_records.size() + 2));
   }
   const CheckpointContents c = ReadCheckpoint(journal, "0123456789abcdef");
   EXPECT_EQ(c.ignored_bytes, 0u);
   EXPECT_EQ(c.ignored_line, 0);
   EXPECT_EQ(c.valid_bytes, fs::file_size(journal));
   ASSERT_EQ(c.nodes.size(), run.node_records.size() + 1);
-  ASSERT_EQ(c.arcs.size(), run.arc_records.size());
+  ASSERT_EQ(c.arcs.size(), run.arc_records.size() + 1);
   for (const NodeResult& n : run.node_records) ExpectSameNode(n, c.nodes.at(n.id));
   for (const ArcResult& a : run.arc_records) ExpectSameArc(a, c.arcs.at({a.from, a.to}));
+  ExpectSameArc(odd_arc, c.arcs.at({17, odd_arc.to}));
+  EXPECT_TRUE(c.arcs.at({17, odd_arc.to}).phase2_unintended_springs);
   const NodeResult& o = c.nodes.at(17);
   EXPECT_EQ(o.message, odd.message);
   EXPECT_EQ(o.cf, odd.cf);
@@ -224,7 +232,7 @@ TEST(Checkpoint, NodeAndArcRecordsRoundTripBitForBit) {
   // Each record is one line.
   const std::string text = Slurp(journal);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'),
-            static_cast<long>(1 + run.node_records.size() + run.arc_records.size() + 1));
+            static_cast<long>(1 + run.node_records.size() + run.arc_records.size() + 2));
 }
 
 TEST(Checkpoint, APartialLastLineIsIgnoredAndCutOffBeforeAppending) {

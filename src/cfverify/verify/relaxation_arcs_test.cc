@@ -93,6 +93,7 @@ TEST(RelaxationArcs, ARelaxationECSeparatingSlowlyIsNotAtRest) {
   EXPECT_GT(r.steps[1], 1900);
   EXPECT_LT(r.steps[1], m.params().max_relaxation_steps);
   EXPECT_GE(V0AboveF3(m, r.q_final), m.params().break_distance);
+  EXPECT_FALSE(r.phase2_unintended_springs);  // the paper's relaxation did it
   EXPECT_TRUE(testing::Replays(m, testing::RowsOf(r.trajectory),
                                testing::RelaxationCfs(m, req.from, req.to)));
 }
@@ -133,6 +134,7 @@ TEST(RelaxationArcs, AnEdgeThePlainRelaxationLaysOnTheFloorIsHeldOffOnTheSecondT
   EXPECT_GT(r.steps[1], 0);
   EXPECT_EQ(r.trajectory.front().q, req.q_start);
   EXPECT_EQ(static_cast<int>(r.trajectory.size()), r.steps[1] + 2);
+  EXPECT_TRUE(r.phase2_unintended_springs);  // the second try did it
   EXPECT_TRUE(testing::Replays(m, testing::RowsOf(r.trajectory),
                                testing::RelaxationCfs(m, req.from, req.to)));
 }

@@ -263,8 +263,10 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
   }
   nlohmann::json arcs = nlohmann::json::array();
   int counts[3] = {0, 0, 0};
+  int with_springs = 0;
   for (const ArcResult& a : r.arcs) {
     ++counts[static_cast<int>(a.status)];
+    with_springs += a.phase2_unintended_springs;
     if (a.status == ArcStatus::kInfeasible) ++arc_reasons[std::string(ArcReasonName(a))];
     arcs.push_back(
         {{"from", a.from},
@@ -278,6 +280,7 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
          {"phase_steps", a.phase_steps},
          {"failed_phase", a.failed_phase},
          {"escapes", a.escapes},
+         {"phase2_unintended_springs", a.phase2_unintended_springs},
          {"attempts", a.attempts},
          {"start_configuration", a.start_configuration},
          {"target_configuration", a.target_configuration},
@@ -327,6 +330,7 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
         {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
         {"arcs", r.arcs.size()},
         {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
+        {"feasible_arcs_unintended_springs", with_springs},
         {"infeasible_arcs", counts[static_cast<int>(ArcStatus::kInfeasible)]},
         {"unchecked_arcs", counts[static_cast<int>(ArcStatus::kUnchecked)]},
         {"reachable_nodes", r.reachable_nodes.size()},
@@ -347,8 +351,10 @@ std::string Summary(const VerifyResult& r) {
       ++node_reasons[std::string(NodeReasonName(n.reason))];
     }
   }
+  int with_springs = 0;
   for (const ArcResult& a : r.arcs) {
     ++counts[static_cast<int>(a.status)];
+    with_springs += a.phase2_unintended_springs;
     if (a.status == ArcStatus::kInfeasible) ++arc_reasons[std::string(ArcReasonName(a))];
     if (a.status != ArcStatus::kUnchecked && a.reason != ArcReason::kInfeasibleNode) {
       arc_times.push_back(a.seconds);
@@ -370,6 +376,10 @@ std::string Summary(const VerifyResult& r) {
       << r.nodes.size() - feasible_nodes << " (" << histogram(node_reasons) << ")\n";
   out << "arcs: " << r.arcs.size() << ", feasible " << counts[1] << ", infeasible " << counts[2]
       << " (" << histogram(arc_reasons) << "), unchecked " << counts[0] << "\n";
+  if (with_springs > 0) {
+    out << "  of the feasible arcs, " << with_springs
+        << " have a witness whose phase 2 needed its second try, with unintended springs\n";
+  }
   out << "start: " << (r.start ? std::to_string(*r.start) : std::string("none (no feasible node)"))
       << "; reachable subgraph: " << r.reachable_nodes.size() << " nodes, "
       << r.reachable_arcs.size() << " arcs (" << ModeName(r.mode) << " mode)\n";

@@ -731,6 +731,7 @@ void RunArcMotion(const Problem& p, ControllerWorkspace& ws, const control::Rela
     r.phase_steps = rr.steps;
     r.steps = rr.steps[0] + rr.steps[1] + rr.steps[2];
     r.escapes = rr.escapes;
+    r.phase2_unintended_springs = rr.ok() && rr.phase2_unintended_springs;
     r.message = rr.message;
     r.trajectory = std::move(rr.trajectory);
     r.reason = rr.ok() ? ArcReason::kNone : ArcReason::kMotionFailed;

@@ -220,6 +220,9 @@ struct ArcResult {
   std::array<int, 3> phase_steps{};
   int steps = 0;  // all phases
   int escapes = 0;
+  // Feasible: the witness's phase 2 ran with unintended springs, its second try (the paper's
+  // instantaneous relaxation alone stopped in an unwanted contact; docs/control.md).
+  bool phase2_unintended_springs = false;
   // The configurations of the feasible attempt (or of the first one): where it starts in the
   // from-state, the to-state's configuration whose ECs guided phase 1 (node check indices).
   int start_configuration = 0;

@@ -157,6 +157,7 @@ nlohmann::json ParamsToJson(const ControllerParams& p) {
       {"max_steps", p.max_steps},
       {"max_relaxation_steps", p.max_relaxation_steps},
       {"relaxation_avoids_unintended", p.relaxation_avoids_unintended},
+      {"relaxation_second_try", p.relaxation_second_try},
       {"adaptive_steps", p.adaptive_steps},
       {"max_long_step", p.max_long_step},
   };

@@ -130,6 +130,10 @@ struct ControllerParams {
   // has no unintended springs, so an obstacle in its way makes an unwanted contact (failure)
   // instead of deflecting it.
   bool relaxation_avoids_unintended = false;
+  // When the instantaneous relaxation without them stops in an unwanted contact, phase 2 is
+  // tried once more from the same state with the unintended springs, as the graph's generation
+  // relaxes (docs/control.md). false: the paper's relaxation alone decides.
+  bool relaxation_second_try = true;
 
   // ---- Adaptive steps (docs/control.md, "Adaptive steps") ----
   // Far from any unwanted contact, steps longer than s: the neighbour list's refresh measures

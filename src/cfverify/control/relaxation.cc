@@ -209,7 +209,10 @@ RelaxationResult RunRelaxation(const ControllerModel& m, ControllerWorkspace& ws
       res.phase2_unintended_springs = t2.avoid_unintended;
       return true;
     }
-    if (res.status != MotionStatus::kUnwantedContact || t2.avoid_unintended) return false;
+    if (res.status != MotionStatus::kUnwantedContact || t2.avoid_unintended ||
+        !m.params().relaxation_second_try) {
+      return false;
+    }
     RelaxationResult plain = res;
     const MotionState plain_end = state;
     const contact::ContactResult plain_contacts = ws.contacts;  // finish() reads its CF

@@ -248,6 +248,9 @@ TEST(FreeRelaxation, AWallBesideTheTippingFaceIsHeldOffOnTheSecondTry) {
                                                  {wall - 0.02, -0.1, 0.0}, {wall, 0.1, 0.15}));
     const ControllerModel m = Free(s);
     ASSERT_NEAR(m.params().contact_tolerance, tol, 1e-12);
+    ControllerParams paper_only;
+    paper_only.relaxation_second_try = false;
+    const ControllerModel m_paper = Free(s, paper_only);
     const Pose flat = At({0, 0, 0.05});
     const Vector3d on_floor(0.2, 0.2, 0.0);
     const ElementRef floor = FaceWithNormal(m.b(), m.X_WB(), kZ, &on_floor);
@@ -266,6 +269,16 @@ TEST(FreeRelaxation, AWallBesideTheTippingFaceIsHeldOffOnTheSecondTry) {
     EXPECT_EQ(r.phase2_unintended_springs, gap_tolerances < 2);
     if (gap_tolerances < 2) {
       EXPECT_GT(r.X_WA_final.translation().x(), 0.5 * tol) << "slid away from the wall";
+    }
+    // Without the second try the paper's relaxation alone decides: it touches the near wall.
+    const RelaxationResult paper = RunFree(m_paper, c, /*with_goal=*/false);
+    if (gap_tolerances < 2) {
+      EXPECT_EQ(paper.status, MotionStatus::kUnwantedContact) << paper.message;
+      EXPECT_EQ(paper.failed_phase, 2);
+      EXPECT_THAT(paper.message, ::testing::Not(::testing::HasSubstr("with unintended springs")));
+    } else {
+      ExpectRelaxedTo(m_paper, paper, c.to, std::nullopt);
+      EXPECT_FALSE(paper.phase2_unintended_springs);
     }
   }
 }

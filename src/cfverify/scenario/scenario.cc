@@ -75,6 +75,7 @@ const ParamField kParamFields[] = {
     {"max_steps", &P::max_steps},
     {"max_relaxation_steps", &P::max_relaxation_steps},
     {"relaxation_avoids_unintended", &P::relaxation_avoids_unintended},
+    {"relaxation_second_try", &P::relaxation_second_try},
     {"adaptive_steps", &P::adaptive_steps},
     {"max_long_step", &P::max_long_step},
 };

@@ -397,7 +397,8 @@ TEST(ScenarioErrors, ControllerKeys) {
       Parse(kMinimal + "controller:\n  contact_tol: 1e-5\n"), ErrorCode::kInvalidScenario,
       AllOf(HasSubstr("inline.yaml:8: controller: unknown key 'contact_tol' "
                       "(expected contact_tolerance, influence_distance"),
-            HasSubstr("relaxation_avoids_unintended, adaptive_steps, max_long_step)")));
+            HasSubstr("relaxation_avoids_unintended, relaxation_second_try, adaptive_steps, "
+                      "max_long_step)")));
   EXPECT_CFV_ERROR(Parse(kMinimal + "controller:\n  max_steps: 1.5\n"), ErrorCode::kInvalidScenario,
                    HasSubstr("inline.yaml:8: controller.max_steps: expected an integer, got 1.5"));
   EXPECT_CFV_ERROR(Parse(kMinimal + "controller:\n  check_link_collisions: 1\n"),

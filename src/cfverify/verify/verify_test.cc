@@ -238,11 +238,11 @@ TEST(Verify, SamplingFindsAnotherCompliantConfiguration) {
   }
 }
 
-// A sampling motion cut short by its budget (2,000 steps: none reaches its target) leaves its
+// A sampling motion cut short by its budget (8,000 steps: none reaches its target) leaves its
 // last good configuration, clear of the fence: one sample makes node 2 feasible, where a failed
 // motion used to be a failed sample.
 TEST(Verify, ASamplingMotionThatFailsOnTheWayLeavesItsLastGoodConfiguration) {
-  const std::vector<NodeResult> nodes = FencedNodes(1, 2000);
+  const std::vector<NodeResult> nodes = FencedNodes(1, 8000);
   const NodeResult& n = nodes[2];
   std::printf("[ node 2 ] %s\n", n.message.c_str());
   ExpectUsableSample(n);

@@ -190,8 +190,8 @@ TEST(Verify, AnObstacleMakesExactlyTheNodesItBlocksAndTheirArcsInfeasible) {
   EXPECT_EQ(doc["counts"]["feasible_arcs"], 3);
 }
 
-// Node 2 of the fenced table, its nodes checked with `samples` sampling motions of at most
-// `max_steps` steps each.
+// The fenced table's nodes (only node 2's own configuration is blocked), checked with
+// `samples` sampling motions of at most `max_steps` steps each.
 std::vector<NodeResult> FencedNodes(int samples, int max_steps) {
   const ControllerModel free = Free(Table().scene);
   VerifyOptions o;

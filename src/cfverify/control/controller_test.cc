@@ -33,6 +33,24 @@ class FreeCubeOnTable : public ::testing::Test {
   ControllerModel model_{cube_, table_, Pose::Identity()};
 };
 
+// A motion from `start` that keeps the CF found there (written to *cf), pulled by springs on A's
+// corners toward `goal`, without escapes; `state` ends where the motion ends.
+MotionResult PullKeepingTheStartCf(const ControllerModel& m, const Pose& start, const Pose& goal,
+                                   MotionState& state, ContactFormation* cf,
+                                   bool avoid_unintended = true,
+                                   std::vector<TrajectoryPoint>* trajectory = nullptr) {
+  GoalEcPoints(m, start, cf);
+  MotionTask task;
+  task.constraining = *cf;
+  task.goal_points = PoseGoalPoints(m, goal);
+  task.avoid_unintended = avoid_unintended;
+  task.escapes = false;
+  state.X_WA = start;
+  ControllerWorkspace ws(m);
+  std::mt19937_64 rng(1);
+  return RunMotion(m, ws, task, state, rng, trajectory);
+}
+
 TEST_F(FreeCubeOnTable, SlidesToGoalKeepingFaceFaceEveryStep) {
   const Pose start = At({-0.01, 0.0, 0.1});
   const Pose goal = At({0.012, 0.008, 0.1}, AngleAxisd(0.05, Vector3d::UnitZ()).toRotationMatrix());
@@ -72,18 +90,10 @@ TEST_F(FreeCubeOnTable, SlidesToGoalKeepingFaceFaceEveryStep) {
 TEST_F(FreeCubeOnTable, GoalSpringsCannotPullTheCubeOffTheTable) {
   // A goal above the table: the saturated goal springs pull A up, but the constraining
   // springs are 1000 times stiffer: A stays on the table and stalls short of the goal.
-  const Pose start = At({0.0, 0.0, 0.1});
   ContactFormation cf;
-  GoalEcPoints(model_, start, &cf);
-  MotionTask task;
-  task.constraining = cf;
-  task.goal_points = PoseGoalPoints(model_, At({0.0, 0.0, 0.1 + 0.5}));
-  task.escapes = false;
   MotionState state;
-  state.X_WA = start;
-  ControllerWorkspace ws(model_);
-  std::mt19937_64 rng(1);
-  const MotionResult r = RunMotion(model_, ws, task, state, rng);
+  const MotionResult r =
+      PullKeepingTheStartCf(model_, At({0.0, 0.0, 0.1}), At({0.0, 0.0, 0.1 + 0.5}), state, &cf);
   // The goal force (1 N) against 4 constraining springs of 100 f / tol: A rises by
   // 1 / (4 * 100 / tol) = tol / 400 and stops.
   EXPECT_EQ(r.status, MotionStatus::kLocalMinimum) << r.message;
@@ -125,20 +135,11 @@ TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
   const auto floor = testing::Part(testing::MakeBlockOnSlab({-0.3, -0.3, -0.05}, {0.3, 0.3, 0.0},
                                                             {0.051, -0.1, 0.0}, {0.07, 0.1, 0.15}));
   const ControllerModel model(cube, floor, Pose::Identity());
-  const Pose start = At({0.0, 0.0, 0.05});
   ContactFormation cf;
-  GoalEcPoints(model, start, &cf);
-  ASSERT_EQ(cf.pcs.size(), 1u);
-  MotionTask task;
-  task.constraining = cf;
-  task.goal_points = PoseGoalPoints(model, At({0.03, 0.0, 0.05}));
-  task.avoid_unintended = false;
-  task.escapes = false;
   MotionState state;
-  state.X_WA = start;
-  ControllerWorkspace ws(model);
-  std::mt19937_64 rng(1);
-  const MotionResult r = RunMotion(model, ws, task, state, rng);
+  const MotionResult r = PullKeepingTheStartCf(model, At({0.0, 0.0, 0.05}), At({0.03, 0.0, 0.05}),
+                                               state, &cf, /*avoid_unintended=*/false);
+  ASSERT_EQ(cf.pcs.size(), 1u);
   ASSERT_EQ(r.status, MotionStatus::kUnwantedContact) << r.message;
   const double tol = model.params().contact_tolerance;
   auto detect = [&](const Pose& X_WA) {
@@ -161,19 +162,12 @@ TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
 // A motion that comes to rest ends at a checked state too: the cube pressed into a table
 // corner by a goal beyond it stops, and its CF is the one detected where it stopped.
 TEST_F(FreeCubeOnTable, ARestingMotionEndsWhereItsContactsWereMeasured) {
-  const Pose start = At({0.0, 0.0, 0.1});
   ContactFormation cf;
-  GoalEcPoints(model_, start, &cf);
-  MotionTask task;
-  task.constraining = cf;
-  task.goal_points = PoseGoalPoints(model_, At({0.0, 0.0, 0.1 - 0.05}));  // inside the table
-  task.escapes = false;
   MotionState state;
-  state.X_WA = start;
-  ControllerWorkspace ws(model_);
-  std::mt19937_64 rng(1);
   std::vector<TrajectoryPoint> trajectory;
-  const MotionResult r = RunMotion(model_, ws, task, state, rng, &trajectory);
+  const MotionResult r = PullKeepingTheStartCf(model_, At({0.0, 0.0, 0.1}),
+                                               At({0.0, 0.0, 0.1 - 0.05}),  // inside the table
+                                               state, &cf, true, &trajectory);
   ASSERT_EQ(r.status, MotionStatus::kLocalMinimum) << r.message;
   EXPECT_TRUE(state.X_WA.isApprox(trajectory.back().X_WA, 1e-15));
   const contact::ContactResult at_end = contact::DetectContacts(

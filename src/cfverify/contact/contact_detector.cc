@@ -146,7 +146,7 @@ void ContactDetector::TransformA() {
   for (size_t f = 0; f < A_.poly().faces().size(); ++f) TransformFaceA(static_cast<int>(f));
 }
 
-void ContactDetector::BoxesA() {
+void ContactDetector::BoxesA(bool refit) {
   // Every element box of A in B's frame, from A's vertices all moved (TransformA), built as
   // BoxA builds one; and A's tree refitted from them.
   const auto& poly = A_.poly();
@@ -164,6 +164,7 @@ void ContactDetector::BoxesA() {
     *box++ = Eigen::AlignedBox3d(b.min() - grow, b.max() + grow);
   }
   std::fill(ws_.boxes_A_B_stamp.begin(), ws_.boxes_A_B_stamp.end(), ws_.epoch);
+  if (!refit) return;
   A_.element_tree().Refit([&](int item) { return ws_.boxes_A_B[A_.TreeItemSlot(item)]; },
                           ws_.tree_A_B);
 }

@@ -244,6 +244,7 @@ struct ContactWorkspace {
   std::vector<std::uint32_t> p_A_B_stamp, nhat_A_B_stamp, boxes_A_B_stamp;
   // The brute-force path (the reference, and small parts): A's tree refitted in B's frame.
   geometry::AabbTreeBoxes tree_A_B;
+  std::vector<int> near_slots;  // the flat broad phase: B's elements near A's box
   std::vector<std::pair<ElementRef, ElementRef>> candidates;  // from the broad phase
   std::vector<std::pair<ElementRef, ElementRef>> ordered;     // candidates, largest first
   std::vector<Touch> touching;

@@ -157,6 +157,7 @@ void ContactWorkspace::Reserve(const ContactGeometry& a, const ContactGeometry& 
   boxes_A_B_stamp.reserve(a.num_elements());
   tree_A_B.nodes.reserve(2 * a.num_elements());
   tree_A_B.items.reserve(a.num_elements());
+  near_slots.reserve(b.num_elements());
   candidates.reserve(4 * n);
   ordered.reserve(4 * n);
   touching.reserve(2 * n);

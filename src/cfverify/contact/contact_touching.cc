@@ -96,11 +96,46 @@ void ContactDetector::BroadPhaseReference() {
                                [&](int item_a, int item_b) { AddCandidates(item_a, item_b); });
 }
 
+void ContactDetector::FlatBroadPhase() {
+  // Two small parts, without trees: every element box of A against those of B that meet A's
+  // box. Without the face-plane reject: for parts this small, the touching rules and the
+  // piercing test reject those pairs as cheaply.
+  ws_.candidates.clear();
+  TransformA();
+  BoxesA(false);
+  Eigen::AlignedBox3d box_A;  // A's vertices' boxes hold all of A's element boxes
+  for (size_t v = 0; v < A_.poly().vertices().size(); ++v) box_A.extend(ws_.boxes_A_B[v]);
+  const auto& boxes_B = B_.element_boxes_P();
+  auto& near = ws_.near_slots;
+  near.clear();
+  Eigen::AlignedBox3d box_near;
+  for (int j = 0; j < B_.num_elements(); ++j) {
+    if (geometry::BoxesOverlap(box_A, boxes_B[j])) {
+      near.push_back(j);
+      box_near.extend(boxes_B[j]);
+    }
+  }
+  if (near.empty()) return;
+  for (int i = 0; i < A_.num_elements(); ++i) {
+    const Eigen::AlignedBox3d& box_a = ws_.boxes_A_B[i];
+    if (!geometry::BoxesOverlap(box_a, box_near)) continue;
+    const ElementRef a = A_.SlotElement(i);
+    for (int j : near) {
+      if (geometry::BoxesOverlap(box_a, boxes_B[j])) {
+        ws_.candidates.emplace_back(a, B_.SlotElement(j));
+      }
+    }
+  }
+}
+
 void ContactDetector::FreshBroadPhase() {
   // A small A: all of it moved and boxed, then the refitted trees; else the moved node boxes.
-  if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
+  if (path_ == QueryPath::kAuto && A_.num_elements() <= kSmallBroadPhase &&
+      B_.num_elements() <= kSmallFlat) {
+    FlatBroadPhase();
+  } else if (BruteForce(A_.num_elements(), kSmallBroadPhase)) {
     TransformA();
-    BoxesA();
+    BoxesA(true);
     BroadPhaseReference();
   } else {
     BroadPhase();

@@ -170,7 +170,7 @@ class ContactDetector {
   void StartQuery();
   // The reference path: all of A transformed and boxed, A's tree refitted.
   void TransformA();
-  void BoxesA();
+  void BoxesA(bool refit);
   // True when a face of one pair member has the other member wholly beyond the tolerance on
   // one side of its plane (a cheap reject before the exact tests).
   bool SeparatedByFacePlane(ElementRef a, ElementRef b) const;
@@ -180,6 +180,9 @@ class ContactDetector {
   void BroadPhaseReference();
   // The broad phase without reuse: the path for A's size, candidates into ws_.candidates.
   void FreshBroadPhase();
+  // Two small parts (kAuto): every element box of A against those of B that meet A's box,
+  // without trees and without the face-plane reject.
+  void FlatBroadPhase();
   // The broad phase with candidate reuse (skin_ > 0): the reused pairs of a slot that matches
   // and whose pose A has not left by more than the skin, else those of a new broad phase at
   // tol + skin; the candidates are those of the pairs that pass the exact box test.
@@ -262,6 +265,7 @@ class ContactDetector {
   // tree's boxes as it goes), a part's vertices for penetration, and the vertices and edges
   // of both parts for the distance.
   static constexpr int kSmallBroadPhase = 128;
+  static constexpr int kSmallFlat = 256;
   static constexpr int kSmallPenetration = 64;
   static constexpr int kSmallDistance = 128;
   ContactWorkspace& ws_;

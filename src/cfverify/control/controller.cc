@@ -937,7 +937,20 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     result.message = std::move(message);
     result.final_cf = ws.contacts.cf;
     result.X_WA_passed = state.X_WA;
+    result.X_WA_backed_off = state.X_WA;
     return result;
+  };
+  // The last passed states (a ring, newest at passed_next - 1), for X_WA_backed_off.
+  std::array<Pose, MotionResult::kBackoffStates> passed;
+  int passed_count = 0, passed_next = 0;
+  auto backed_off = [&](const Pose& X_WA_last) {
+    const double distance = MotionResult::kBackoffTolerances * P.contact_tolerance;
+    Pose X = X_WA_last;
+    for (int k = 1; k <= passed_count; ++k) {
+      X = passed[(passed_next - k + MotionResult::kBackoffStates) % MotionResult::kBackoffStates];
+      if (MaxAnchorDisplacement(m, X, X_WA_last) >= distance) break;
+    }
+    return X;
   };
   // The ends found after a step (step budget, rest): Step checked the state it started from,
   // not the one it moved A to, so the motion ends where it was last checked, where ws.contacts
@@ -987,8 +1000,12 @@ MotionResult RunMotion(const ControllerModel& m, ControllerWorkspace& ws, const 
     if (o.status == StepStatus::kFailed) {
       MotionResult failed = finish(o.reason, FailureMessage(m, task, state, o));
       failed.X_WA_passed = before.X_WA;  // checked by the step before this one
+      failed.X_WA_backed_off = backed_off(before.X_WA);
       return failed;
     }
+    passed[passed_next] = start_of_step.X_WA;
+    passed_next = (passed_next + 1) % MotionResult::kBackoffStates;
+    passed_count = std::min(passed_count + 1, MotionResult::kBackoffStates);
     before = start_of_step;
     last_step = o.displacement;
     last_long = o.long_step;

@@ -356,6 +356,13 @@ struct MotionResult {
   // budget or comes to rest; the state before the failing one when a check fails (the start
   // when steps == 0: no state passed then).
   Pose X_WA_passed = Pose::Identity();
+  // When a check fails: a passed state back from X_WA_passed, away from what stopped the
+  // motion (the latest of the last kBackoffStates passed states whose points of A lie at
+  // least kBackoffTolerances contact tolerances from X_WA_passed, else the earliest of them).
+  // Otherwise X_WA_passed.
+  Pose X_WA_backed_off = Pose::Identity();
+  static constexpr int kBackoffStates = 64;
+  static constexpr double kBackoffTolerances = 4.0;
   bool ok() const { return status == MotionStatus::kSuccess; }
 };
 

@@ -129,7 +129,9 @@ TEST_F(FreeCubeOnTable, StepBudgetIsReported) {
 
 // A motion that fails a check says where it last passed one: the cube, pulled across the floor
 // into a block 1 mm ahead with no springs to hold it off, touches the block; the state before
-// that step still has the floor's CF alone, one step from where the motion failed.
+// that step still has the floor's CF alone, one step from where the motion failed. The state
+// backed off from it is the latest recorded state at least 4 tolerances back, the cube that
+// much farther from the block.
 TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
   const auto cube = BoxPart(Vector3d::Constant(0.1));
   const auto floor = testing::Part(testing::MakeBlockOnSlab({-0.3, -0.3, -0.05}, {0.3, 0.3, 0.0},
@@ -137,8 +139,9 @@ TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
   const ControllerModel model(cube, floor, Pose::Identity());
   ContactFormation cf;
   MotionState state;
+  std::vector<TrajectoryPoint> trajectory;
   const MotionResult r = PullKeepingTheStartCf(model, At({0.0, 0.0, 0.05}), At({0.03, 0.0, 0.05}),
-                                               state, &cf, /*avoid_unintended=*/false);
+                                               state, &cf, /*avoid_unintended=*/false, &trajectory);
   ASSERT_EQ(cf.pcs.size(), 1u);
   ASSERT_EQ(r.status, MotionStatus::kUnwantedContact) << r.message;
   const double tol = model.params().contact_tolerance;
@@ -157,6 +160,18 @@ TEST(FreeCubeOnFloor, AFailedMotionKeepsTheLastStateThatPassedItsChecks) {
   EXPECT_LE(PoseDistance(model, r.X_WA_passed, state.X_WA), model.max_step() * (1 + 1e-6));
   EXPECT_GT(PoseDistance(model, r.X_WA_passed, state.X_WA), 0.0);
   EXPECT_GT(r.X_WA_passed.translation().x(), 0.001 - tol - model.max_step());
+  // Backed off: a recorded state (the last one is the failing state), the latest that lies 4
+  // tolerances or more from the last good one; the floor's CF alone there too.
+  const double back = MotionResult::kBackoffTolerances * tol;
+  int k = static_cast<int>(trajectory.size()) - 2;
+  while (k >= 0 && PoseDistance(model, trajectory[k].X_WA, r.X_WA_passed) < back) --k;
+  ASSERT_GE(k, 0);
+  EXPECT_TRUE(r.X_WA_backed_off.isApprox(trajectory[k].X_WA, 1e-15));
+  EXPECT_GE(r.X_WA_passed.translation().x() - r.X_WA_backed_off.translation().x(),
+            back * (1 - 1e-9));
+  const contact::ContactResult backed = detect(r.X_WA_backed_off);
+  EXPECT_FALSE(backed.penetrating);
+  EXPECT_EQ(backed.cf, cf) << backed.cf.ToString();
 }
 
 // A motion that comes to rest ends at a checked state too: the cube pressed into a table

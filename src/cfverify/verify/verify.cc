@@ -433,21 +433,31 @@ void SampleConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::G
       continue;
     }
     // The sample is where the motion ended. While the node has no usable configuration, a
-    // motion that failed on the way (an unwanted contact, most often, or its budget) gives its
-    // last good configuration instead: it lies in the CF as well, and CheckConfiguration checks
-    // it as any other. A further configuration must come from a motion that ended: one that
-    // failed lies next to what stopped it, a poor start for the arcs.
+    // motion that failed on the way (an unwanted contact, most often, or its budget) gives a
+    // configuration it passed instead: it lies in the CF as well, and CheckConfiguration checks
+    // it as any other. First the one backed off from what stopped it (arcs start there), then
+    // the last good one. A further configuration must come from a motion that ended: one that
+    // failed lies near what stopped it, a poor start for the arcs.
     std::string stopped;
+    Pose X_BA_sample = free.X_WB().inverse() * motion.X_WA_passed;
+    ConfigOutcome s;
     if (!motion.ok()) {
       if (motion.steps == 0 || r.feasible) {
         ++histogram[StrCat("motion ", control::MotionStatusName(motion.status))];
         continue;
       }
-      stopped = StrCat("its motion's last good configuration, ",
-                       control::MotionStatusName(motion.status));
+      const std::string status(control::MotionStatusName(motion.status));
+      const Pose X_BA_back = free.X_WB().inverse() * motion.X_WA_backed_off;
+      if (X_BA_back.matrix() != X_BA_sample.matrix()) {
+        s = CheckConfiguration(p, tws, r.cf, X_BA_back, node_seed + k);
+        if (!s.candidates.empty()) {
+          X_BA_sample = X_BA_back;
+          stopped = StrCat("its motion's configuration backed off from where it stopped, ", status);
+        }
+      }
+      if (stopped.empty()) stopped = StrCat("its motion's last good configuration, ", status);
     }
-    const Pose X_BA_sample = free.X_WB().inverse() * motion.X_WA_passed;
-    ConfigOutcome s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
+    if (s.candidates.empty()) s = CheckConfiguration(p, tws, r.cf, X_BA_sample, node_seed + k);
     if (s.candidates.empty()) {
       const std::string reason(NodeReasonName(s.reason));
       ++histogram[stopped.empty() ? reason : StrCat(reason, " (", stopped, ")")];

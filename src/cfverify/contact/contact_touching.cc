@@ -129,7 +129,8 @@ void ContactDetector::FlatBroadPhase() {
 }
 
 void ContactDetector::FreshBroadPhase() {
-  // A small A: all of it moved and boxed, then the refitted trees; else the moved node boxes.
+  // Two small parts: no trees; a small A: all of it moved and boxed, then the refitted trees;
+  // else the moved node boxes.
   if (path_ == QueryPath::kAuto && A_.num_elements() <= kSmallBroadPhase &&
       B_.num_elements() <= kSmallFlat) {
     FlatBroadPhase();

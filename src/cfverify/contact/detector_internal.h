@@ -262,8 +262,8 @@ class ContactDetector {
   }
   // Below these sizes the brute-force steps are the faster ones (they give the same results):
   // A's elements for the broad phase (moving and refitting all of A's boxes beats moving the
-  // tree's boxes as it goes), a part's vertices for penetration, and the vertices and edges
-  // of both parts for the distance.
+  // tree's boxes as it goes; with B's elements below kSmallFlat too, no trees at all), a
+  // part's vertices for penetration, and the vertices and edges of both parts for the distance.
   static constexpr int kSmallBroadPhase = 128;
   static constexpr int kSmallFlat = 256;
   static constexpr int kSmallPenetration = 64;

@@ -275,6 +275,9 @@ NodeResult ReadNode(const json& j) {
   n.sample = ReadInt32(At(j, "sample"));
   n.lifted_source = ReadInt32(At(j, "lifted_source"));
   n.samples_tried = ReadInt32(At(j, "samples_tried"));
+  n.tolerance_only = ReadBool(At(j, "tolerance_only"));
+  n.closed_cf = ReadCf(At(j, "closed_cf"));
+  n.closed_penetrating = ReadBool(At(j, "closed_penetrating"));
   n.ik_solutions = ReadInt32(At(j, "ik_solutions"));
   const json& candidates = At(j, "candidates");
   if (!candidates.is_array()) throw BadRecord{};
@@ -400,6 +403,9 @@ std::string NodeRecordLine(const NodeResult& n) {
   l.Key("sample").Int(n.sample);
   l.Key("lifted_source").Int(n.lifted_source);
   l.Key("samples_tried").Int(n.samples_tried);
+  l.Key("tolerance_only").Bool(n.tolerance_only);
+  l.Key("closed_cf").Cf(n.closed_cf);
+  l.Key("closed_penetrating").Bool(n.closed_penetrating);
   l.Key("ik_solutions").Int(n.ik_solutions);
   l.Key("candidates").Vectors(n.candidates);
   l.Key("further").Raw("[");

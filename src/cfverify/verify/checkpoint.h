@@ -22,7 +22,7 @@
 
 namespace cfverify::verify {
 
-inline constexpr std::string_view kCheckpointFormat = "cfverify.checkpoint/2";
+inline constexpr std::string_view kCheckpointFormat = "cfverify.checkpoint/3";
 // The journal's name inside the output folder.
 inline constexpr std::string_view kCheckpointFileName = ".cfverify-checkpoint.jsonl";
 

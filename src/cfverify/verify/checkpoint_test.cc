@@ -113,6 +113,9 @@ void ExpectSameNode(const NodeResult& a, const NodeResult& b) {
   ExpectSameBits(a.X_BA, b.X_BA, what + " X_BA");
   EXPECT_EQ(a.sample, b.sample) << what;
   EXPECT_EQ(a.samples_tried, b.samples_tried) << what;
+  EXPECT_EQ(a.tolerance_only, b.tolerance_only) << what;
+  EXPECT_EQ(a.closed_cf, b.closed_cf) << what;
+  EXPECT_EQ(a.closed_penetrating, b.closed_penetrating) << what;
   EXPECT_EQ(a.ik_solutions, b.ik_solutions) << what;
   ASSERT_EQ(a.candidates.size(), b.candidates.size()) << what;
   for (size_t i = 0; i < a.candidates.size(); ++i) {
@@ -194,6 +197,10 @@ TEST(Checkpoint, NodeAndArcRecordsRoundTripBitForBit) {
   odd.X_BA.matrix()(3, 1) = 1e-300;
   odd.candidates = {odd.q.head(3), VectorXd(0)};
   odd.seconds = 0.1 + 0.2;
+  odd.tolerance_only = true;  // the crossing becomes a vertex's contact once closed
+  odd.closed_cf =
+      Cf({{PcType::kEdgeVertex, contact::ParseElementRef("e3"), contact::ParseElementRef("v8")}});
+  odd.closed_penetrating = true;
   // An arc whose witness needed phase 2's second try (none of the table's does).
   ArcResult odd_arc = run.arc_records[0];
   odd_arc.from = 17;

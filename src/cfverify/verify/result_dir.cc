@@ -236,30 +236,38 @@ nlohmann::json SegmentJson(const VerifyResult& r, const ChainSegment& s) {
 nlohmann::json ResultToJson(const VerifyResult& r) {
   nlohmann::json nodes = nlohmann::json::array();
   std::map<std::string, int> node_reasons, arc_reasons;
-  int feasible_nodes = 0;
+  int feasible_nodes = 0, tolerance_only = 0, tolerance_only_infeasible = 0;
   const std::vector<nlohmann::json> configurations = ConfigurationsJson(r);
   for (size_t i = 0; i < r.nodes.size(); ++i) {
     const NodeResult& n = r.nodes[i];
     int reached = 0;
     for (const nlohmann::json& c : configurations[i]) reached += c["reached"].get<bool>() ? 1 : 0;
-    nodes.push_back({{"id", n.id},
-                     {"cf", contact::ContactFormationToJson(n.cf)},
-                     {"feasible", n.feasible},
-                     {"reason", NodeReasonName(n.reason)},
-                     {"message", n.message},
-                     {"q", VectorJson(n.q)},
-                     {"config", PoseToJson(n.X_BA)},
-                     {"sample", n.sample},
-                     {"samples_tried", n.samples_tried},
-                     {"ik_solutions", n.ik_solutions},
-                     {"usable_solutions", static_cast<int>(n.candidates.size())},
-                     {"configurations", configurations[i]},
-                     {"reached_configurations", reached}});
+    nodes.push_back(
+        {{"id", n.id},
+         {"cf", contact::ContactFormationToJson(n.cf)},
+         {"feasible", n.feasible},
+         {"reason", NodeReasonName(n.reason)},
+         {"message", n.message},
+         {"q", VectorJson(n.q)},
+         {"config", PoseToJson(n.X_BA)},
+         {"sample", n.sample},
+         {"samples_tried", n.samples_tried},
+         {"tolerance_only", n.tolerance_only},
+         {"closed", n.tolerance_only
+                        ? nlohmann::json{{"cf", contact::ContactFormationToJson(n.closed_cf)},
+                                         {"penetrating", n.closed_penetrating}}
+                        : nlohmann::json()},
+         {"ik_solutions", n.ik_solutions},
+         {"usable_solutions", static_cast<int>(n.candidates.size())},
+         {"configurations", configurations[i]},
+         {"reached_configurations", reached}});
     if (n.feasible) {
       ++feasible_nodes;
     } else {
       ++node_reasons[std::string(NodeReasonName(n.reason))];
     }
+    tolerance_only += n.tolerance_only;
+    tolerance_only_infeasible += n.tolerance_only && !n.feasible;
   }
   nlohmann::json arcs = nlohmann::json::array();
   int counts[3] = {0, 0, 0};
@@ -328,6 +336,8 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
        {{"nodes", r.nodes.size()},
         {"feasible_nodes", feasible_nodes},
         {"infeasible_nodes", static_cast<int>(r.nodes.size()) - feasible_nodes},
+        {"tolerance_only_nodes", tolerance_only},
+        {"tolerance_only_infeasible_nodes", tolerance_only_infeasible},
         {"arcs", r.arcs.size()},
         {"feasible_arcs", counts[static_cast<int>(ArcStatus::kFeasible)]},
         {"feasible_arcs_unintended_springs", with_springs},
@@ -339,12 +349,14 @@ nlohmann::json ResultToJson(const VerifyResult& r) {
 }
 
 std::string Summary(const VerifyResult& r) {
-  int feasible_nodes = 0;
+  int feasible_nodes = 0, tolerance_only = 0, tolerance_only_infeasible = 0;
   std::map<std::string, int> node_reasons, arc_reasons;
   int counts[3] = {0, 0, 0};
   std::vector<double> node_times, arc_times;
   for (const NodeResult& n : r.nodes) {
     node_times.push_back(n.seconds);
+    tolerance_only += n.tolerance_only;
+    tolerance_only_infeasible += n.tolerance_only && !n.feasible;
     if (n.feasible) {
       ++feasible_nodes;
     } else {
@@ -374,6 +386,13 @@ std::string Summary(const VerifyResult& r) {
   out.precision(3);
   out << "nodes: " << r.nodes.size() << ", feasible " << feasible_nodes << ", infeasible "
       << r.nodes.size() - feasible_nodes << " (" << histogram(node_reasons) << ")\n";
+  if (tolerance_only > 0) {
+    const bool one = tolerance_only == 1;
+    out << "  " << tolerance_only << (one ? " state holds" : " states hold")
+        << " only with the contacts open at " << (one ? "its" : "their") << " configuration ("
+        << tolerance_only_infeasible << " infeasible): closed, another CF holds (result.json:"
+        << " tolerance_only)\n";
+  }
   out << "arcs: " << r.arcs.size() << ", feasible " << counts[1] << ", infeasible " << counts[2]
       << " (" << histogram(arc_reasons) << "), unchecked " << counts[0] << "\n";
   if (with_springs > 0) {

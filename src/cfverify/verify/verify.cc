@@ -18,6 +18,7 @@
 #include "cfverify/common/format.h"
 #include "cfverify/common/parallel.h"
 #include "cfverify/common/random.h"
+#include "cfverify/contact/closing.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/robot/collision.h"
 #include "cfverify/robot/ik.h"
@@ -201,6 +202,8 @@ using internal::LiftSpec;
 namespace {
 
 constexpr std::uint64_t kNodeSalt = 0x6e6f64652d636865ULL;  // node checks' own seed stream
+// A contact is closed when its gap is below this fraction of the contact tolerance.
+constexpr double kClosedGap = 1e-3;
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -488,6 +491,25 @@ void SampleConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::G
   }
 }
 
+// Whether the node's CF holds at its own configuration with the contacts closed: when that
+// configuration is compliant, its ECs' gaps are closed (contact::CloseContacts) and the CF
+// found there is noted when it is another.
+void CheckClosing(const Problem& p, const graph::GraphNode& node, NodeResult& r) {
+  const ControllerModel& held = *p.held;
+  const double tol = held.params().contact_tolerance;
+  const contact::ContactOptions options{tol, false};
+  const Pose X_WA = held.X_WB() * node.X_BA;
+  const contact::ContactResult at =
+      contact::DetectContacts(held.a(), held.b(), X_WA, held.X_WB(), options);
+  if (at.penetrating || at.ecs.empty() || !(at.cf == r.cf)) return;
+  const contact::ClosedContacts closed =
+      contact::CloseContacts(held.a(), held.b(), X_WA, held.X_WB(), at, options, kClosedGap * tol);
+  if (closed.same_cf) return;
+  r.tolerance_only = true;
+  r.closed_cf = closed.result.cf;
+  r.closed_penetrating = closed.result.penetrating;
+}
+
 NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphNode& node,
                      const std::vector<const graph::GraphNode*>& neighbours,
                      const VerifyOptions& options, const Envelope& envelope) {
@@ -500,6 +522,7 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
   const std::uint64_t node_seed =
       MixSeed(options.seed ^ kNodeSalt, static_cast<std::uint64_t>(node.id));
   ConfigOutcome own = CheckConfiguration(p, tws, r.cf, node.X_BA, node_seed);
+  if (!r.cf.empty()) CheckClosing(p, node, r);
   r.ik_solutions = own.ik_solutions;
   if (!own.candidates.empty()) {
     r.feasible = true;

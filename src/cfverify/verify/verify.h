@@ -164,7 +164,14 @@ struct NodeResult {
   // (its own had no usable joint vector).
   int lifted_source = -1;
   int samples_tried = 0;  // sampling motions run
-  int ik_solutions = 0;   // IK solutions of the configuration used (or the own)
+  // The node's CF holds at its own configuration only with its contacts open: closing their
+  // gaps (contact::CloseContacts) gives closed_cf, penetrating B when closed_penetrating
+  // (docs/verification.md, "States that hold only within the tolerance"). The verdict is the
+  // node check's as always; this says what it rests on.
+  bool tolerance_only = false;
+  contact::ContactFormation closed_cf;
+  bool closed_penetrating = false;
+  int ik_solutions = 0;  // IK solutions of the configuration used (or the own)
   // Every usable joint vector of the configuration used, in IK order (the chosen one among
   // them). Not written to result.json.
   std::vector<Eigen::VectorXd> candidates;

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cfverify/common/error.h"
+#include "cfverify/contact/closing_testing.h"
 #include "cfverify/contact/contact_detector.h"
 #include "cfverify/control/relaxation.h"
 #include "cfverify/control/test_cases.h"
@@ -333,6 +334,51 @@ TEST(Verify, EveryChainIsOneContinuousMotion) {
                                    [](const ContactFormation&) { return true; }));
     }
   }
+}
+
+// Closed, the table graph's contacts keep their CFs: flat, tipped on an edge, on a vertex.
+TEST(Verify, NoStateOfTheTableGraphHoldsOnlyWithinTheTolerance) {
+  const VerifyResult& r = OpenRun();
+  for (const NodeResult& n : r.nodes) {
+    EXPECT_FALSE(n.tolerance_only) << n.id << ": closed, " << n.closed_cf.ToString();
+  }
+  EXPECT_THAT(Summary(r), ::testing::Not(HasSubstr("only with the contacts open")));
+}
+
+// The cube's edge across the table's top +x edge, 0.9 tolerances apart, 0.8 tolerances from
+// the table's corner vertex (a crossing that becomes that vertex's contact once closed) and 5
+// tolerances from it (a crossing still).
+TEST(Verify, ACrossingNearTheTablesCornerHoldsOnlyWithinTheTolerance) {
+  const TableCase& t = Table();
+  const ControllerModel& m = t.reference;
+  const double tol = m.params().contact_tolerance;
+  const Vector3d table_half(0.3, 0.3, 0.1);  // HeldTable()
+  graph::ContactStateGraph g;
+  for (const double s : {0.8 * tol, 5 * tol}) {
+    const Pose X_BA = contact::testing::CubeEdgeAcrossBoxEdge(table_half, 0.05, s, 0.9 * tol);
+    const contact::ContactResult c =
+        contact::DetectContacts(m.a(), m.b(), m.X_WB() * X_BA, m.X_WB(), {tol, false});
+    ASSERT_EQ(c.cf.pcs.size(), 1u) << c.cf.ToString();
+    ASSERT_EQ(c.cf.pcs[0].type, PcType::kEdgeEdgeCross) << c.cf.ToString();
+    g.nodes.push_back({static_cast<int>(g.nodes.size()), c.cf, X_BA});
+  }
+  VerifyOptions o;
+  o.threads = 1;
+  const VerifyResult r = Verify({&m, nullptr, &g}, o);
+  ASSERT_EQ(r.nodes.size(), 2u);
+  const NodeResult& near = NodeOf(r, 0);
+  EXPECT_TRUE(near.tolerance_only);
+  EXPECT_FALSE(near.closed_penetrating);
+  ASSERT_EQ(near.closed_cf.pcs.size(), 1u) << near.closed_cf.ToString();
+  EXPECT_EQ(near.closed_cf.pcs[0].type, PcType::kEdgeVertex);
+  EXPECT_EQ(near.closed_cf.pcs[0].a, near.cf.pcs[0].a);
+  EXPECT_FALSE(NodeOf(r, 1).tolerance_only) << NodeOf(r, 1).closed_cf.ToString();
+  EXPECT_THAT(Summary(r), HasSubstr("1 state holds only with the contacts open"));
+  const nlohmann::json j = ResultToJson(r);
+  EXPECT_TRUE(j["nodes"][0]["tolerance_only"].get<bool>());
+  EXPECT_EQ(j["nodes"][0]["closed"]["cf"][0]["type"], "edge-vertex");
+  EXPECT_TRUE(j["nodes"][1]["closed"].is_null());
+  EXPECT_EQ(j["counts"]["tolerance_only_nodes"], 1);
 }
 
 TEST(Verify, TheThreadCountNeverChangesTheResult) {

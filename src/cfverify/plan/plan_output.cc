@@ -73,7 +73,9 @@ nlohmann::json PlanToJson(const Plan& plan, const VerifyResult& result) {
       configs[plan.goal_config.node][plan.goal_config.config];
   nlohmann::json states = nlohmann::json::array();
   for (const int i : plan.states) {
-    states.push_back({{"id", result.nodes[i].id}, {"cf", result.nodes[i].cf.ToString()}});
+    states.push_back({{"id", result.nodes[i].id},
+                      {"cf", result.nodes[i].cf.ToString()},
+                      {"tolerance_only", result.nodes[i].tolerance_only}});
   }
   nlohmann::json chain = nlohmann::json::array();
   double travel = 0.0;
@@ -241,6 +243,18 @@ std::string PlanSummary(const Plan& plan, const VerifyResult& result) {
   }
   out += StrCat(" (goal ", result.nodes[plan.goal].cf.ToString(), ", configuration ",
                 plan.goal_config.config, ")\n");
+  // The states whose CF holds only with the contacts open (docs/verification.md): a plan
+  // passes them with contacts a fraction of the tolerance from changing.
+  std::string fragile;
+  for (const int i : plan.states) {
+    if (result.nodes[i].tolerance_only) {
+      fragile += StrCat(fragile.empty() ? "" : ", ", result.nodes[i].id);
+    }
+  }
+  if (!fragile.empty()) {
+    out += StrCat("  passes states that hold only with the contacts open: ", fragile,
+                  " (plan.json: states[].tolerance_only)\n");
+  }
   int free = 0, compliant = 0;
   double t_free = 0.0, t_compliant = 0.0;
   for (const PlanSegment& s : plan.segments) {

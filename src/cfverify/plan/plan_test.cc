@@ -352,5 +352,39 @@ TEST(PlanCorner, GoalBehindTheObstacleNamesIt) {
   }
 }
 
+// A plan to a state that holds only with its contacts open (the corner has six, each of which
+// gains an edge-edge contact when closed) marks it in plan.json and names it in the summary.
+TEST(PlanCorner, APlanToAToleranceOnlyStateNamesIt) {
+  const std::unique_ptr<Planned> p = Load("cube_in_corner.yaml");
+  int goal = -1;
+  for (const int id : p->result.reachable_nodes) {
+    if (p->result.nodes[id].tolerance_only) {
+      goal = id;
+      break;
+    }
+  }
+  ASSERT_GE(goal, 0) << "no reachable state of the corner is tolerance-only";
+  PlanRequest request;
+  const robot::RobotModel& robot = p->l.models.held->held()->robot();
+  // Home: the start configuration itself (the free state lifted clear of B).
+  const verify::ConfigRef& start = p->result.reached.front().config;
+  request.q_home = verify::ConfigurationQ(p->result.nodes[start.node], start.config);
+  request.goal = goal;
+  request.max_velocity = Eigen::VectorXd::Ones(robot.num_joints());
+  request.max_acceleration = Eigen::VectorXd::Ones(robot.num_joints());
+  const Plan plan = MakePlan(p->l.problem(), p->result, *p->scene, request);
+  const nlohmann::json j = PlanToJson(plan, p->result);
+  ASSERT_EQ(j["states"].size(), plan.states.size());
+  for (size_t k = 0; k < plan.states.size(); ++k) {
+    EXPECT_EQ(j["states"][k]["tolerance_only"].get<bool>(),
+              p->result.nodes[plan.states[k]].tolerance_only)
+        << k;
+  }
+  EXPECT_TRUE(j["states"].back()["tolerance_only"].get<bool>());
+  EXPECT_THAT(PlanSummary(plan, p->result),
+              HasSubstr("passes states that hold only with the contacts open: "));
+  EXPECT_THAT(PlanSummary(plan, p->result), HasSubstr(StrCat(goal, " (plan.json")));
+}
+
 }  // namespace
 }  // namespace cfverify::plan

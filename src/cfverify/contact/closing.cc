@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 #include <Eigen/Dense>
 
@@ -36,13 +35,14 @@ Pose ClosingMove(const ContactResult& r) {
   for (const ElementaryContact& ec : r.ecs) spread = std::max(spread, (ec.p_A_W - c).norm());
   spread = std::max(spread, 10.0 * r.tolerance);
   // Rows: the change of a gap for the twist x = (v, spread * w) of A about c.
-  std::vector<Eigen::Matrix<double, 1, 6>> rows;
-  std::vector<double> rhs;
+  Eigen::Index rows = 0;
+  for (const ElementaryContact& ec : r.ecs) rows += ec.degenerate ? 3 : 1;
+  Eigen::MatrixXd J(rows, 6);
+  Eigen::VectorXd g(rows);
+  Eigen::Index i = 0;
   auto add = [&](const Vector3d& u, const Vector3d& r_c, double gap) {
-    Eigen::Matrix<double, 1, 6> row;
-    row << u.transpose(), r_c.cross(u).transpose() / spread;
-    rows.push_back(row);
-    rhs.push_back(-gap);
+    J.row(i) << u.transpose(), r_c.cross(u).transpose() / spread;
+    g[i++] = -gap;
   };
   for (const ElementaryContact& ec : r.ecs) {
     const Vector3d r_c = ec.p_A_W - c, d = ec.p_A_W - ec.p_B_W;
@@ -52,9 +52,6 @@ Pose ClosingMove(const ContactResult& r) {
       add(ec.nhat_BA_W, r_c, ec.nhat_BA_W.dot(d));
     }
   }
-  Eigen::MatrixXd J(rows.size(), 6);
-  Eigen::VectorXd g(rows.size());
-  for (size_t i = 0; i < rows.size(); ++i) J.row(i) = rows[i], g[i] = rhs[i];
   const Eigen::Matrix<double, 6, 1> x = J.completeOrthogonalDecomposition().solve(g);
   const Vector3d v = x.head<3>(), w = x.tail<3>() / spread;
   Pose D = Pose::Identity();

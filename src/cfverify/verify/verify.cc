@@ -284,6 +284,7 @@ struct ConfigOutcome {
   std::string message;
   std::vector<VectorXd> candidates;
   int ik_solutions = 0;
+  contact::ContactResult contacts;  // the contact query at the configuration
 };
 
 ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const ContactFormation& cf,
@@ -292,8 +293,9 @@ ConfigOutcome CheckConfiguration(const Problem& p, ThreadWorkspace& tws, const C
   const control::HeldPart& arm = *held.held();
   ConfigOutcome out;
   const Pose X_WA = held.X_WB() * X_BA;
-  const contact::ContactResult contacts = contact::DetectContacts(
-      held.a(), held.b(), X_WA, held.X_WB(), {held.params().contact_tolerance, false});
+  out.contacts = contact::DetectContacts(held.a(), held.b(), X_WA, held.X_WB(),
+                                         {held.params().contact_tolerance, false});
+  const contact::ContactResult& contacts = out.contacts;
   if (contacts.penetrating || !(contacts.cf == cf)) {
     out.reason = NodeReason::kNotCfCompliant;
     out.message = StrCat("the configuration gives ", contacts.cf.ToString(),
@@ -492,15 +494,14 @@ void SampleConfigurations(const Problem& p, ThreadWorkspace& tws, const graph::G
 }
 
 // Whether the node's CF holds at its own configuration with the contacts closed: when that
-// configuration is compliant, its ECs' gaps are closed (contact::CloseContacts) and the CF
-// found there is noted when it is another.
-void CheckClosing(const Problem& p, const graph::GraphNode& node, NodeResult& r) {
+// configuration is compliant (`at`, CheckConfiguration's query there), its ECs' gaps are closed
+// (contact::CloseContacts) and the CF found there is noted when it is another.
+void CheckClosing(const Problem& p, const graph::GraphNode& node, const contact::ContactResult& at,
+                  NodeResult& r) {
   const ControllerModel& held = *p.held;
   const double tol = held.params().contact_tolerance;
   const contact::ContactOptions options{tol, false};
   const Pose X_WA = held.X_WB() * node.X_BA;
-  const contact::ContactResult at =
-      contact::DetectContacts(held.a(), held.b(), X_WA, held.X_WB(), options);
   if (at.penetrating || at.ecs.empty() || !(at.cf == r.cf)) return;
   const contact::ClosedContacts closed =
       contact::CloseContacts(held.a(), held.b(), X_WA, held.X_WB(), at, options, kClosedGap * tol);
@@ -522,7 +523,7 @@ NodeResult CheckNode(const Problem& p, ThreadWorkspace& tws, const graph::GraphN
   const std::uint64_t node_seed =
       MixSeed(options.seed ^ kNodeSalt, static_cast<std::uint64_t>(node.id));
   ConfigOutcome own = CheckConfiguration(p, tws, r.cf, node.X_BA, node_seed);
-  if (!r.cf.empty()) CheckClosing(p, node, r);
+  if (!r.cf.empty()) CheckClosing(p, node, own.contacts, r);
   r.ik_solutions = own.ik_solutions;
   if (!own.candidates.empty()) {
     r.feasible = true;
